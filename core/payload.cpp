@@ -1,0 +1,299 @@
+#include "feathers/payload.h"
+
+#include "feathers/numbers.h"
+
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <new>
+
+namespace feathers {
+FEATHERS_NAMESPACE_BEGIN
+
+namespace {
+
+void put(std::string& out, float v) {
+  out.push_back(' ');
+  append_float(out, v);
+}
+
+void put(std::string& out, const glm::vec3& v) {
+  put(out, v.x);
+  put(out, v.y);
+  put(out, v.z);
+}
+
+void put(std::string& out, const Cubic3& c) {
+  for (const auto& p : c) put(out, p);
+}
+
+bool is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
+
+/// A cursor over the payload. Tokens are views into the text: nothing is
+/// allocated per token.
+class Reader {
+ public:
+  explicit Reader(std::string_view text) : text_(text) {}
+
+  std::string_view next() {
+    while (pos_ < text_.size() && is_space(text_[pos_])) ++pos_;
+    start_ = pos_;
+    while (pos_ < text_.size() && !is_space(text_[pos_])) ++pos_;
+    return text_.substr(start_, pos_ - start_);
+  }
+
+  bool at_end() {
+    while (pos_ < text_.size() && is_space(text_[pos_])) ++pos_;
+    start_ = pos_;
+    return pos_ == text_.size();
+  }
+
+  std::size_t token_offset() const { return start_; }
+  std::size_t size() const { return text_.size(); }
+  std::size_t remaining() const { return text_.size() - pos_; }
+
+ private:
+  std::string_view text_;
+  std::size_t pos_ = 0;
+  std::size_t start_ = 0;
+};
+
+/// Where the parser is, for messages; formatted only on error.
+struct Context {
+  long feather = -1;  ///< index in the payload
+  std::uint64_t id = 0;
+  bool have_id = false;
+  int sample = -1;
+  const char* field = "";
+};
+
+class Decoder {
+ public:
+  explicit Decoder(std::string_view text) : in_(text) {}
+
+  DecodeResult run() {
+    DecodeResult r;
+    try {
+      r.ok = parse(r.set);
+    } catch (const std::bad_alloc&) {
+      fail("out of memory");
+      r.ok = false;
+    }
+    if (!r.ok) {
+      r.set = FeatherSet{};
+      r.offset = error_offset_;
+      r.error = error_;
+    }
+    return r;
+  }
+
+ private:
+  bool fail(const std::string& what) {
+    if (!error_.empty()) return false;
+    error_offset_ = in_.token_offset();
+    std::string e = "byte " + std::to_string(error_offset_);
+    if (ctx_.feather >= 0) {
+      e += ", feather " + std::to_string(ctx_.feather);
+      if (ctx_.have_id) e += " (id " + std::to_string(ctx_.id) + ")";
+    }
+    if (ctx_.sample >= 0) e += ", motion sample " + std::to_string(ctx_.sample);
+    if (*ctx_.field) e += std::string(", ") + ctx_.field;
+    error_ = e + ": " + what;
+    return false;
+  }
+
+  static std::string shown(std::string_view tok) {
+    if (tok.empty()) return "the end of the payload";
+    std::string s = "'";
+    for (char c : tok.substr(0, 24)) s.push_back((c >= 32 && c < 127) ? c : '?');
+    if (tok.size() > 24) s += "...";
+    return s + "'";
+  }
+
+  bool read_float(float& v, const char* field) {
+    ctx_.field = field;
+    const std::string_view tok = in_.next();
+    const char* b = tok.data();
+    const char* e = b + tok.size();
+    const auto r = std::from_chars(b, e, v);
+    if (tok.empty() || r.ec != std::errc() || r.ptr != e) {
+      if (r.ec == std::errc::result_out_of_range && r.ptr == e)
+        return fail("number " + shown(tok) + " is out of single-precision range");
+      return fail("expected a number, found " + shown(tok));
+    }
+    if (!std::isfinite(v) || std::fabs(v) > Limits::kMaxMagnitude)
+      return fail("number " + shown(tok) + " is not finite or exceeds " +
+                  std::to_string(Limits::kMaxMagnitude));
+    return true;
+  }
+
+  template <class Int>
+  bool read_int(Int& v, Int lo, Int hi, const char* field) {
+    ctx_.field = field;
+    const std::string_view tok = in_.next();
+    const char* b = tok.data();
+    const char* e = b + tok.size();
+    const auto r = std::from_chars(b, e, v);
+    if (tok.empty() || r.ec == std::errc::invalid_argument || r.ptr != e)
+      return fail("expected an integer, found " + shown(tok));
+    if (r.ec == std::errc::result_out_of_range || v < lo || v > hi)
+      return fail("integer " + shown(tok) + " is outside " + std::to_string(lo) + " .. " +
+                  std::to_string(hi));
+    return true;
+  }
+
+  bool expect(std::string_view word, const char* field) {
+    ctx_.field = field;
+    const std::string_view tok = in_.next();
+    if (tok != word)
+      return fail("expected '" + std::string(word) + "', found " + shown(tok));
+    return true;
+  }
+
+  bool read_vec(glm::vec3& v, const char* field) {
+    return read_float(v.x, field) && read_float(v.y, field) && read_float(v.z, field);
+  }
+
+  bool read_cubic(Cubic3& c, const char* field) {
+    for (auto& p : c)
+      if (!read_vec(p, field)) return false;
+    return true;
+  }
+
+  bool read_non_negative(float& v, const char* field) {
+    if (!read_float(v, field)) return false;
+    if (v < 0.0f) return fail("must be >= 0");
+    return true;
+  }
+
+  bool parse_params(ControlParams& p, const char* count_field, const char* t_field) {
+    if (!read_int(p.count, 2, Limits::kMaxControlBarbs, count_field)) return false;
+    for (int k = 0; k < p.count; ++k) {
+      if (!read_float(p.t[k], t_field)) return false;
+      if (p.t[k] < 0.0f || p.t[k] > 1.0f) return fail("rachis parameter must be in [0, 1]");
+      if (k > 0 && !(p.t[k] > p.t[k - 1]))
+        return fail("rachis parameters must be strictly increasing");
+    }
+    return true;
+  }
+
+  bool parse_feather(Feather& f, int samples) {
+    if (!expect("F", "feather marker")) return false;
+    if (!read_int(f.id, std::uint64_t(0), ~std::uint64_t(0), "id")) return false;
+    ctx_.id = f.id;
+    ctx_.have_id = true;
+    if (!read_non_negative(f.barb_density, "barb density") ||
+        !read_non_negative(f.barb_width_root, "barb root width") ||
+        !read_non_negative(f.barb_width_tip, "barb tip width") ||
+        !read_non_negative(f.rachis_width_root, "rachis root width") ||
+        !read_non_negative(f.rachis_width_tip, "rachis tip width") ||
+        !read_non_negative(f.color.r, "colour") || !read_non_negative(f.color.g, "colour") ||
+        !read_non_negative(f.color.b, "colour"))
+      return false;
+    if (!parse_params(f.params[kLeft], "left control barb count", "left control barb parameter") ||
+        !parse_params(f.params[kRight], "right control barb count",
+                      "right control barb parameter"))
+      return false;
+    f.poses.resize(std::size_t(samples));
+    for (int i = 0; i < samples; ++i) {
+      ctx_.sample = samples > 1 ? i : -1;
+      FeatherPose& pose = f.poses[std::size_t(i)];
+      if (!expect("P", "pose marker") || !read_cubic(pose.rachis, "rachis CVs") ||
+          !read_vec(pose.skin_normal, "skin normal"))
+        return false;
+      for (int s = 0; s < 2; ++s)
+        for (int k = 0; k < f.params[s].count; ++k)
+          if (!read_cubic(pose.barbs[s][k], s == kLeft ? "left control barb CVs"
+                                                       : "right control barb CVs"))
+            return false;
+    }
+    ctx_.sample = -1;
+    ctx_.field = "";
+    const std::string e = validate(f, samples);
+    if (!e.empty()) return fail(e);
+    return true;
+  }
+
+  bool parse(FeatherSet& set) {
+    if (!expect(kPayloadMagic, "format version (a payload starts with FD1)")) return false;
+    int feathers = 0, samples = 0;
+    if (!read_int(feathers, 1, Limits::kMaxFeathersPerPayload, "feather count") ||
+        !read_int(samples, 1, Limits::kMaxMotionSamples, "motion sample count"))
+      return false;
+    set.times.assign(std::size_t(samples), 0.0f);
+    for (int i = 0; i < samples; ++i) {
+      if (!read_float(set.times[std::size_t(i)], "motion sample time")) return false;
+      if (i > 0 && set.times[std::size_t(i)] < set.times[std::size_t(i) - 1])
+        return fail("motion sample times must not decrease");
+    }
+    int ribbons = 0;
+    if (!read_int(ribbons, 0, 1, "ribbons flag") || !read_float(set.lod, "lod")) return false;
+    if (!(set.lod > 0.0f)) return fail("lod must be > 0");
+    set.ribbons = ribbons != 0;
+    // Each feather takes at least 30 bytes ("F 0 0 0 0 0 0 0 0 0 2 0 1 2 0 1 P" and its CVs
+    // are far more); never reserve more than the text could hold.
+    const std::size_t room = in_.remaining() / 30 + 1;
+    if (std::size_t(feathers) > room)
+      return fail("the payload is too short for " + std::to_string(feathers) + " feathers");
+    set.feathers.resize(std::size_t(feathers));
+    for (int i = 0; i < feathers; ++i) {
+      ctx_ = Context{};
+      ctx_.feather = i;
+      if (!parse_feather(set.feathers[std::size_t(i)], samples)) return false;
+    }
+    ctx_ = Context{};
+    if (!in_.at_end()) {
+      in_.next();
+      return fail("unexpected text after the last feather: " + shown(in_.next()));
+    }
+    return true;
+  }
+
+  Reader in_;
+  Context ctx_;
+  std::string error_;
+  std::size_t error_offset_ = 0;
+};
+
+}  // namespace
+
+std::string encode_payload(const FeatherSet& set) {
+  std::string out;
+  out.reserve(64 + set.feathers.size() * std::size_t(set.samples()) * 1200);
+  out += kPayloadMagic;
+  out.push_back(' ');
+  append_int(out, std::int64_t(set.feathers.size()));
+  out.push_back(' ');
+  append_int(out, set.samples());
+  for (float t : set.times) put(out, t);
+  out += set.ribbons ? " 1" : " 0";
+  put(out, set.lod);
+  for (const Feather& f : set.feathers) {
+    out += " F ";
+    append_uint(out, f.id);
+    put(out, f.barb_density);
+    put(out, f.barb_width_root);
+    put(out, f.barb_width_tip);
+    put(out, f.rachis_width_root);
+    put(out, f.rachis_width_tip);
+    put(out, f.color);
+    for (int s = 0; s < 2; ++s) {
+      out.push_back(' ');
+      append_int(out, f.params[s].count);
+      for (int k = 0; k < f.params[s].count; ++k) put(out, f.params[s].t[k]);
+    }
+    for (const FeatherPose& pose : f.poses) {
+      out += " P";
+      put(out, pose.rachis);
+      put(out, pose.skin_normal);
+      for (int s = 0; s < 2; ++s)
+        for (int k = 0; k < f.params[s].count; ++k) put(out, pose.barbs[s][k]);
+    }
+  }
+  return out;
+}
+
+DecodeResult decode_payload(std::string_view text) { return Decoder(text).run(); }
+
+FEATHERS_NAMESPACE_END
+}  // namespace feathers

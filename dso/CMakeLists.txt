@@ -1,0 +1,16 @@
+# feather_detail.so: the procedural DSO. A MODULE (loaded with dlopen, never
+# linked), named without the "lib" prefix so that a bare "feather_detail" in
+# RIB resolves on a renderer's procedural search path. It exports exactly
+# ConvertParameters, Subdivide and Free, and defines no Ri* symbol: those
+# resolve from whichever host loads it.
+add_library(feather_detail MODULE feather_detail.cpp)
+target_link_libraries(feather_detail PRIVATE feathers_core feathers_warnings)
+set_target_properties(feather_detail PROPERTIES
+  PREFIX ""
+  OUTPUT_NAME feather_detail
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON
+  LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/feather_detail.map)
+target_link_options(feather_detail PRIVATE
+  "LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/feather_detail.map"
+  "LINKER:--exclude-libs,ALL")
