@@ -11,6 +11,7 @@ endfunction()
 
 feathers_require(glm libglm-dev)
 feathers_require(OpenEXR libopenexr-dev CONFIG)
+feathers_require(CLI11 libcli11-dev CONFIG)
 find_package(Threads REQUIRED)
 if(FEATHERS_BUILD_TESTS)
   feathers_require(GTest libgtest-dev)

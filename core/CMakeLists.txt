@@ -3,6 +3,7 @@
 add_library(feathers_core STATIC
   feather.cpp
   expand.cpp
+  bounds.cpp
   payload.cpp
   rib_writer.cpp
   vane.cpp)

@@ -88,10 +88,16 @@ std::string validate(const FeatherSet& s) {
   if (s.feathers.empty() || int(s.feathers.size()) > Limits::kMaxFeathersPerPayload)
     return "needs 1 to " + std::to_string(Limits::kMaxFeathersPerPayload) + " feathers, has " +
            std::to_string(s.feathers.size());
+  long long barb_samples = 0;
   for (const Feather& f : s.feathers) {
     std::string e = validate(f, s.samples());
     if (!e.empty()) return "feather " + std::to_string(f.id) + ": " + e;
+    barb_samples += (full_barb_count(f, kLeft) + full_barb_count(f, kRight)) *
+                    (long long)s.samples();
   }
+  if (barb_samples > Limits::kMaxBarbSamplesPerPayload)
+    return "the set would grow more than " + std::to_string(Limits::kMaxBarbSamplesPerPayload) +
+           " barbs (counting each motion sample)";
   return {};
 }
 

@@ -1,5 +1,6 @@
 #include "feathers/payload.h"
 
+#include "feathers/expand.h"
 #include "feathers/numbers.h"
 
 #include <charconv>
@@ -194,10 +195,12 @@ class Decoder {
         !parse_params(f.params[kRight], "right control barb count",
                       "right control barb parameter"))
       return false;
-    f.poses.resize(std::size_t(samples));
+    // Poses are stored as they are read, so that memory grows with the text
+    // actually parsed, never with the counts it claims.
+    f.poses.clear();
     for (int i = 0; i < samples; ++i) {
       ctx_.sample = samples > 1 ? i : -1;
-      FeatherPose& pose = f.poses[std::size_t(i)];
+      FeatherPose pose;
       if (!expect("P", "pose marker") || !read_cubic(pose.rachis, "rachis CVs") ||
           !read_vec(pose.skin_normal, "skin normal"))
         return false;
@@ -206,6 +209,7 @@ class Decoder {
           if (!read_cubic(pose.barbs[s][k], s == kLeft ? "left control barb CVs"
                                                        : "right control barb CVs"))
             return false;
+      f.poses.push_back(pose);
     }
     ctx_.sample = -1;
     ctx_.field = "";
@@ -236,10 +240,17 @@ class Decoder {
     if (std::size_t(feathers) > room)
       return fail("the payload is too short for " + std::to_string(feathers) + " feathers");
     set.feathers.resize(std::size_t(feathers));
+    long long barb_samples = 0;
     for (int i = 0; i < feathers; ++i) {
       ctx_ = Context{};
       ctx_.feather = i;
-      if (!parse_feather(set.feathers[std::size_t(i)], samples)) return false;
+      Feather& f = set.feathers[std::size_t(i)];
+      if (!parse_feather(f, samples)) return false;
+      barb_samples += (full_barb_count(f, kLeft) + full_barb_count(f, kRight)) * (long long)samples;
+      if (barb_samples > Limits::kMaxBarbSamplesPerPayload)
+        return fail("the payload would grow more than " +
+                    std::to_string(Limits::kMaxBarbSamplesPerPayload) +
+                    " barbs (counting each motion sample)");
     }
     ctx_ = Context{};
     if (!in_.at_end()) {

@@ -25,7 +25,7 @@ using namespace feathers;
 /// What ConvertParameters hands the renderer.
 struct Data {
   FeatherSet set;
-  Bounds bound;
+  Bounds bound;  ///< control_bound(set): the scale that detail is measured against
 };
 
 /// The one message function of the DSO: one line on the renderer's standard
@@ -81,7 +81,7 @@ FEATHER_DETAIL_EXPORT RtPointer ConvertParameters(RtString paramstr) {
       return nullptr;
     }
     auto* data = new Data{std::move(r.set), Bounds{}};
-    data->bound = set_bound(data->set);
+    data->bound = control_bound(data->set);
     return data;
   } catch (const std::exception& e) {
     report(std::string("error: ConvertParameters failed, nothing rendered: ") + e.what());

@@ -1,1 +1,19 @@
+# feathers_ribgen: the generator's library (RIB reading, baking, safe output)
+# with thin command-line fronts.
+add_library(feathers_ribgen STATIC rib_reader.cpp bake.cpp output_file.cpp)
+add_library(feathers::ribgen ALIAS feathers_ribgen)
+target_link_libraries(feathers_ribgen PUBLIC feathers_core feathers_ri PRIVATE feathers_warnings)
+set_target_properties(feathers_ribgen PROPERTIES EXPORT_NAME ribgen)
 
+add_executable(feather-bake feather_bake_main.cpp)
+target_link_libraries(feather-bake PRIVATE feathers_ribgen CLI11::CLI11 feathers_warnings)
+set_target_properties(feather-bake PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin
+  INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+add_dependencies(feather-bake feather_detail)
+
+# The program that writes examples/scene.rib (not installed; a test checks
+# that the committed scene is what it writes).
+add_executable(feather-example-scene ${PROJECT_SOURCE_DIR}/examples/make_scene.cpp)
+target_link_libraries(feather-example-scene PRIVATE feathers_ribgen feathers_warnings)
+set_target_properties(feather-example-scene PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

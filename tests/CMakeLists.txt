@@ -1,1 +1,53 @@
+# Every tests/test_*.cpp is one GoogleTest executable; each of its test cases
+# is its own CTest entry. Tests that load the DSO find it, the golden files
+# and the source tree through the compile definitions below.
+include(GoogleTest)
 
+set(FEATHERS_GOLDEN_DIR ${CMAKE_CURRENT_SOURCE_DIR}/golden)
+
+file(GLOB FEATHERS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src ${FEATHERS_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE feathers_ri feathers_core feathers_warnings
+                        GTest::gtest GTest::gtest_main Threads::Threads ${CMAKE_DL_LIBS})
+  target_compile_definitions(${name} PRIVATE
+    FEATHERS_DSO_PATH="$<TARGET_FILE:feather_detail>"
+    FEATHERS_GOLDEN_DIR="${FEATHERS_GOLDEN_DIR}"
+    FEATHERS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    FEATHERS_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  add_dependencies(${name} feather_detail)
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
+                       PROPERTIES ENVIRONMENT "FEATHERS_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endforeach()
+
+# The public C headers must be valid C.
+add_executable(test_c_headers test_c_headers.c)
+target_include_directories(test_c_headers PRIVATE ${PROJECT_SOURCE_DIR}/include)
+set_target_properties(test_c_headers PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_link_libraries(test_c_headers PRIVATE feathers_warnings)
+add_test(NAME c_headers COMMAND test_c_headers)
+
+# feather_detail exports exactly the three procedural entry points and
+# defines no Ri* symbol.
+add_test(NAME dso_exports
+         COMMAND ${CMAKE_COMMAND} -DDSO=$<TARGET_FILE:feather_detail> -DNM=${CMAKE_NM}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exports.cmake)
+
+# Command-line behaviour of feather-bake.
+add_test(NAME cli_feather_bake
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/feather_bake.sh ${PROJECT_BINARY_DIR}/bin
+                 ${PROJECT_SOURCE_DIR})
+
+# The committed example scene is what feather-example-scene writes.
+add_test(NAME example_scene_up_to_date
+         COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:feather-example-scene>
+                 -DSCENE=${PROJECT_SOURCE_DIR}/examples/scene.rib
+                 -DOUT=${CMAKE_CURRENT_BINARY_DIR}/scene.rib
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_example_scene.cmake)
+
+# cmake --install, then find_package(feathers) from a separate project.
+add_test(NAME install_and_find_package
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh ${PROJECT_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR})

@@ -19,7 +19,8 @@
 //    however the rachis bends.
 //  * Level of detail. detail is the bound's area in raster space. The feather
 //    is judged to be sqrt(detail / A) pixels per object-space unit, A the
-//    largest face of the set's bound; the wanted count is
+//    largest face of the box passed to expand() (feather_detail passes
+//    control_bound(), a cheap stand-in for the bound); the wanted count is
 //    n = clamp(lod * L_pixels, min(N, kMinBarbs), N). Barbs are kept by level:
 //    level m holds the barbs whose index is a multiple of 2^m. With
 //    n_m = 1 + (N - 1) / 2^m barbs at level m, the smallest m with n_m <= n is
@@ -93,8 +94,13 @@ void expand(const FeatherSet& set, const Bounds& set_bound, float detail, Expans
 Bounds feather_bound(const Feather& f);
 
 /// The union of feather_bound over the set: what ribgen writes as the
-/// Procedural's bound, and what the DSO measures detail against.
+/// Procedural's bound.
 Bounds set_bound(const FeatherSet& set);
+
+/// The box of every control point of the set (rachis and control barbs, all
+/// motion samples): a cheap stand-in for set_bound that the DSO measures
+/// detail against, since level of detail needs only the feather's scale.
+Bounds control_bound(const FeatherSet& set);
 
 FEATHERS_NAMESPACE_END
 }  // namespace feathers

@@ -27,6 +27,9 @@ struct Limits {
   static constexpr int kMaxBarbsPerSide = 20000;
   /// Feathers in one payload.
   static constexpr int kMaxFeathersPerPayload = 100000;
+  /// Barbs one payload may grow at full detail, counted once per motion
+  /// sample (bounds the memory of one Subdivide to a few hundred MB).
+  static constexpr long long kMaxBarbSamplesPerPayload = 4LL << 20;
   /// Largest magnitude of any coordinate, width or density: beyond it the
   /// arithmetic of expansion and bounds could overflow single precision.
   static constexpr float kMaxMagnitude = 1e15f;

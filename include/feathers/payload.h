@@ -14,6 +14,8 @@
 //
 //   feathers        1 .. Limits::kMaxFeathersPerPayload
 //   samples         1 .. Limits::kMaxMotionSamples; times non-decreasing
+//   (all feathers together grow at most Limits::kMaxBarbSamplesPerPayload barbs
+//   at full detail, counting each motion sample)
 //   ribbons         0 (barbs face the camera) or 1 (barbs carry N and lie in the vane)
 //   lod             > 0: barbs per side per pixel of rachis length on screen
 //   id              unsigned 64-bit decimal

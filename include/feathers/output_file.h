@@ -1,0 +1,19 @@
+// Writing outputs so that nothing half-written is ever left under a final
+// name: the data goes to a temporary file in the same folder, is flushed to
+// disk, and is renamed into place.
+#pragma once
+
+#include "feathers/version.h"
+
+#include <string>
+#include <string_view>
+
+namespace feathers {
+FEATHERS_NAMESPACE_BEGIN
+
+/// Writes data to path atomically. False, with error naming the file, when
+/// any step fails; the temporary file is then removed.
+bool write_file_atomically(const std::string& path, std::string_view data, std::string& error);
+
+FEATHERS_NAMESPACE_END
+}  // namespace feathers

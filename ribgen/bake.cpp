@@ -1,0 +1,317 @@
+#include "feathers/bake.h"
+
+#include "feathers/procedural_host.h"
+#include "feathers/rib_reader.h"
+#include "feathers/rib_writer.h"
+#include "feathers/ri_stub.h"
+
+#include <algorithm>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+
+namespace feathers {
+FEATHERS_NAMESPACE_BEGIN
+
+namespace {
+
+bool read_file(const std::string& path, std::string& text) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) return false;
+  text = ss.str();
+  return true;
+}
+
+std::string folder_of(const std::string& path) {
+  const std::size_t slash = path.rfind('/');
+  return slash == std::string::npos ? std::string(".") : path.substr(0, slash);
+}
+
+bool file_exists(const std::string& path) {
+  std::ifstream in(path);
+  return bool(in);
+}
+
+/// Expands '@' (the default) and '&' (the previous value) in a RIB search path.
+std::string expand_searchpath(const std::string& value, const std::string& def,
+                              const std::string& previous) {
+  std::string out;
+  std::size_t start = 0;
+  while (start <= value.size()) {
+    std::size_t end = value.find(':', start);
+    if (end == std::string::npos) end = value.size();
+    const std::string item = value.substr(start, end - start);
+    const std::string piece = item == "@" ? def : item == "&" ? previous : item;
+    if (!piece.empty()) {
+      if (!out.empty()) out.push_back(':');
+      out += piece;
+    }
+    start = end + 1;
+  }
+  return out;
+}
+
+class Baker {
+ public:
+  Baker(const BakeOptions& options, std::string& out, BakeStats& stats)
+      : options_(options), out_(out), rib_(out), stats_(stats),
+        procedural_path_(options.procedural_path), archive_path_(options.archive_path) {}
+
+  bool bake(const std::string& path, int depth, std::string& error) {
+    std::string text;
+    if (!read_file(path, text)) {
+      error = path + ": cannot read";
+      return false;
+    }
+    RibReader reader(text, path);
+    std::string inner_error;
+    const bool ok = reader.read(
+        [&](const RibRequest& r) { return request(r, path, depth, inner_error); },
+        [&](const RibComment& c) { comment(c, depth); });
+    if (!ok) {
+      error = inner_error.empty() ? reader.error() : inner_error;
+      return false;
+    }
+    return true;
+  }
+
+ private:
+  void comment(const RibComment& c, int depth) {
+    // The structural header of an inlined archive would be out of place.
+    if (depth > 0 && c.text.rfind("#", 0) == 0) return;
+    rib_.finish();
+    out_.append(std::size_t(rib_.depth()) * 2, ' ');
+    out_ += "#";
+    out_ += c.text;
+    out_.push_back('\n');
+  }
+
+  void copy(const RibRequest& r) {
+    rib_.request(r.name);
+    for (const RibValue& v : r.args) {
+      switch (v.kind) {
+        case RibValue::Kind::kNumber: rib_.raw(v.text); break;
+        case RibValue::Kind::kString: rib_.str(v.text); break;
+        case RibValue::Kind::kNumberArray: {
+          std::string a = "[";
+          for (std::size_t i = 0; i < v.numbers_text.size(); ++i) {
+            if (i) a.push_back(' ');
+            a += v.numbers_text[i];
+          }
+          a.push_back(']');
+          rib_.raw(a);
+          break;
+        }
+        case RibValue::Kind::kStringArray: {
+          std::vector<const char*> p;
+          for (const auto& s : v.strings) p.push_back(s.c_str());
+          rib_.strings(p.data(), p.size());
+          break;
+        }
+      }
+    }
+  }
+
+  void warn(const std::string& file, int line, const std::string& what) {
+    stats_.warnings.push_back(file + ":" + std::to_string(line) + ": " + what);
+  }
+
+  bool request(const RibRequest& r, const std::string& file, int depth, std::string& error) {
+    ++stats_.requests;
+    if (r.name == "Option" && r.args.size() >= 3 && r.args[0].kind == RibValue::Kind::kString &&
+        r.args[0].text == "searchpath") {
+      for (std::size_t i = 1; i + 1 < r.args.size(); i += 2) {
+        const RibValue& key = r.args[i];
+        const RibValue& val = r.args[i + 1];
+        const std::string* value = val.kind == RibValue::Kind::kString ? &val.text
+                                   : (val.kind == RibValue::Kind::kStringArray && !val.strings.empty())
+                                       ? &val.strings[0]
+                                       : nullptr;
+        if (key.kind != RibValue::Kind::kString || !value) continue;
+        if (key.text == "procedural" || key.text == "string procedural")
+          procedural_path_ = expand_searchpath(*value, options_.procedural_path, procedural_path_);
+        if (key.text == "archive" || key.text == "string archive")
+          archive_path_ = expand_searchpath(*value, options_.archive_path, archive_path_);
+      }
+    }
+    if (r.name == "Procedural" && r.args.size() == 3 &&
+        r.args[0].kind == RibValue::Kind::kString && r.args[0].text == "DynamicLoad" &&
+        r.args[1].kind == RibValue::Kind::kStringArray && r.args[1].strings.size() >= 2 &&
+        r.args[2].kind == RibValue::Kind::kNumberArray && r.args[2].numbers.size() == 6)
+      return expand_procedural(r, file);
+    if (options_.inline_archives && (r.name == "ReadArchive" || r.name == "DelayedReadArchive"))
+      return inline_archive(r, file, depth, error);
+    copy(r);
+    return true;
+  }
+
+  std::string find_archive(const std::string& name, const std::string& including) const {
+    if (name.empty()) return {};
+    if (name[0] == '/') return file_exists(name) ? name : std::string();
+    std::string dirs = archive_path_;
+    if (!dirs.empty()) dirs.push_back(':');
+    dirs += ".:" + folder_of(including);
+    std::size_t start = 0;
+    while (start <= dirs.size()) {
+      std::size_t end = dirs.find(':', start);
+      if (end == std::string::npos) end = dirs.size();
+      const std::string dir = dirs.substr(start, end - start);
+      if (!dir.empty() && file_exists(dir + "/" + name)) return dir + "/" + name;
+      start = end + 1;
+    }
+    return {};
+  }
+
+  bool inline_archive(const RibRequest& r, const std::string& file, int depth, std::string& error) {
+    std::string name;
+    if (r.name == "ReadArchive" && !r.args.empty() && r.args[0].kind == RibValue::Kind::kString)
+      name = r.args[0].text;
+    if (r.name == "DelayedReadArchive" && !r.args.empty() &&
+        r.args[0].kind == RibValue::Kind::kStringArray && !r.args[0].strings.empty())
+      name = r.args[0].strings[0];
+    const std::string path = find_archive(name, file);
+    if (path.empty()) {
+      warn(file, r.line, r.name + " \"" + name + "\": archive not found, request copied as is");
+      copy(r);
+      return true;
+    }
+    if (depth + 1 > options_.max_archive_depth) {
+      error = file + ":" + std::to_string(r.line) + ": archives nested deeper than " +
+              std::to_string(options_.max_archive_depth) + " (does \"" + name +
+              "\" include itself?)";
+      return false;
+    }
+    ++stats_.archives_inlined;
+    const bool delayed = r.name == "DelayedReadArchive";
+    rib_.comment(r.name + " \"" + name + "\"");
+    if (delayed) rib_.request("AttributeBegin");
+    if (!bake(path, depth + 1, error)) return false;
+    if (delayed) rib_.request("AttributeEnd");
+    return true;
+  }
+
+  ri::ProceduralDso* load(const std::string& name, const std::string& file, int line) {
+    const std::string path = ri::find_procedural(name, procedural_path_);
+    if (path.empty()) {
+      warn(file, line, "procedural \"" + name + "\" not found on the search path \"" +
+                           procedural_path_ + "\", request copied as is");
+      return nullptr;
+    }
+    auto it = dsos_.find(path);
+    if (it == dsos_.end()) {
+      auto dso = std::make_unique<ri::ProceduralDso>();
+      if (!dso->open(path)) {
+        warn(file, line, dso->error() + ", request copied as is");
+        dso.reset();
+      }
+      it = dsos_.emplace(path, std::move(dso)).first;
+    }
+    return it->second.get();
+  }
+
+  /// Counts CVs outside the box, each grown by its curve's half-width.
+  std::size_t outside(const ri::CapturedCurves& c, const float bound[6]) const {
+    const ri::CapturedParam* P = c.find("P");
+    const ri::CapturedParam* width = c.find("width");
+    const ri::CapturedParam* cw = c.find("constantwidth");
+    if (!P) return 0;
+    std::size_t bad = 0, vertex = 0, varying = 0;
+    for (std::size_t i = 0; i < c.nvertices.size(); ++i) {
+      const std::size_t nv = std::size_t(c.nvertices[i]);
+      const std::size_t nvar = c.type == "cubic" ? (nv - 4) / 3 + 2 : nv;
+      float w = cw && !cw->values.empty() ? cw->values[0] : 1.0f;  // RISpec's default width
+      if (width) {
+        w = 0.0f;
+        for (std::size_t k = varying; k < varying + nvar && k < width->values.size(); ++k)
+          w = std::max(w, width->values[k]);
+      }
+      const float h = 0.5f * w;
+      for (std::size_t v = vertex; v < vertex + nv && 3 * v + 2 < P->values.size(); ++v)
+        for (int a = 0; a < 3; ++a) {
+          const float x = P->values[3 * v + std::size_t(a)];
+          if (x - h < bound[2 * a] || x + h > bound[2 * a + 1]) {
+            ++bad;
+            break;
+          }
+        }
+      vertex += nv;
+      varying += nvar;
+    }
+    return bad;
+  }
+
+  bool expand_procedural(const RibRequest& r, const std::string& file) {
+    const std::string& name = r.args[1].strings[0];
+    const std::string& payload = r.args[1].strings[1];
+    ri::ProceduralDso* dso = load(name, file, r.line);
+    if (!dso) {
+      ++stats_.procedurals_kept;
+      copy(r);
+      return true;
+    }
+    ri::CaptureTarget capture;
+    {
+      ri::TargetScope scope(capture);
+      RtPointer data = dso->convert(payload.c_str());
+      if (!data) {
+        ++stats_.procedurals_failed;
+        warn(file, r.line, "\"" + name + "\" refused its payload; nothing rendered for it");
+        return true;
+      }
+      dso->subdivide(data, options_.detail);
+      dso->free(data);
+    }
+    ++stats_.procedurals_expanded;
+    for (const std::string& e : capture.errors())
+      warn(file, r.line, "\"" + name + "\" made a bad Ri call: " + e);
+    float bound[6];
+    for (int i = 0; i < 6; ++i) bound[i] = float(r.args[2].numbers[std::size_t(i)]);
+    std::size_t bad = 0;
+    for (const ri::CapturedCurves& c : capture.curves()) {
+      stats_.curves += c.nvertices.size();
+      bad += outside(c, bound);
+    }
+    if (bad) {
+      stats_.outside_bound += bad;
+      warn(file, r.line, "\"" + name + "\" emitted " + std::to_string(bad) +
+                             " CVs outside the Procedural's bound");
+    }
+    // Re-indent the captured RIB to the current nesting.
+    rib_.finish();
+    const std::string& text = capture.text();
+    const std::string indent(std::size_t(rib_.depth()) * 2, ' ');
+    std::size_t start = 0;
+    while (start < text.size()) {
+      std::size_t nl = text.find('\n', start);
+      if (nl == std::string::npos) nl = text.size();
+      out_ += indent;
+      out_.append(text, start, nl - start);
+      out_.push_back('\n');
+      start = nl + 1;
+    }
+    return true;
+  }
+
+  const BakeOptions& options_;
+  std::string& out_;
+  RibWriter rib_;
+  BakeStats& stats_;
+  std::string procedural_path_;
+  std::string archive_path_;
+  std::map<std::string, std::unique_ptr<ri::ProceduralDso>> dsos_;
+};
+
+}  // namespace
+
+bool bake_rib(const std::string& input_path, const BakeOptions& options, std::string& out,
+              BakeStats& stats, std::string& error) {
+  Baker baker(options, out, stats);
+  return baker.bake(input_path, 0, error);
+}
+
+FEATHERS_NAMESPACE_END
+}  // namespace feathers
