@@ -39,6 +39,18 @@ RtBasis kBezierBasis = {{-1, 3, -3, 1}, {3, -6, 3, 0}, {-3, 3, 0, 0}, {1, 0, 0, 
 
 RtToken token(const char* s) { return const_cast<RtToken>(s); }
 
+/// The most scratch memory a render thread keeps between Subdivide calls.
+constexpr std::size_t kKeepBytes = std::size_t(16) << 20;
+
+std::size_t bytes(const CurveBatch& b) {
+  std::size_t n = b.width.capacity() + b.Cs.capacity();
+  for (const auto& v : b.P) n += v.capacity();
+  for (const auto& v : b.N) n += v.capacity();
+  return n * sizeof(float);
+}
+
+std::size_t bytes(const Expansion& e) { return bytes(e.rachis) + bytes(e.barbs); }
+
 /// Emits one batch of single-segment cubic curves: one RiCurves per motion
 /// sample, inside a motion block when there are several.
 void emit(const CurveBatch& batch, const FeatherSet& set, const char* cs_token) {
@@ -95,7 +107,27 @@ FEATHER_DETAIL_EXPORT RtVoid Subdivide(RtPointer blind, RtFloat detail) {
   if (!blind) return;
   try {
     const Data& data = *static_cast<const Data*>(blind);
-    Expansion ex;
+    // The arrays are reused by the next Subdivide on this thread: giving
+    // megabytes back to the allocator on every call, only to fault them in
+    // again, would cost more than growing the barbs. Beyond kKeepBytes they
+    // are released, so a thread never holds more than that between calls. A
+    // Subdivide entered again on the same thread (a host that subdivides
+    // from inside RiCurves) uses arrays of its own.
+    thread_local Expansion scratch;
+    thread_local bool scratch_in_use = false;
+    Expansion own;
+    const bool reuse = !scratch_in_use;
+    Expansion& ex = reuse ? scratch : own;
+    struct Release {
+      Expansion& ex;
+      bool reuse;
+      ~Release() {
+        if (!reuse) return;
+        if (bytes(ex) > kKeepBytes) ex = Expansion{};
+        scratch_in_use = false;
+      }
+    } release{ex, reuse};
+    scratch_in_use = true;
     expand(data.set, data.bound, detail, ex);
     RiAttributeBegin();
     RiBasis(kBezierBasis, 3, kBezierBasis, 3);

@@ -317,9 +317,16 @@ void Target::Curves(RtToken type, RtInt ncurves, RtInt nvertices[], RtToken wrap
   }
   if (!have_p) error("Curves: no \"P\"");
   if (motion_.expected > 0) {
-    std::string sig = "Curves " + c.type + c.wrap;
-    for (int i = 0; i < ncurves; ++i) sig += " " + std::to_string(nvertices[i]);
-    for (const Param& p : c.params) sig += " " + p.token;
+    // FNV-1a over the request's type, wrap, counts and tokens.
+    std::uint64_t sig = 1469598103934665603ull;
+    auto mix = [&sig](const void* data, std::size_t size) {
+      const auto* p = static_cast<const unsigned char*>(data);
+      for (std::size_t i = 0; i < size; ++i) sig = (sig ^ p[i]) * 1099511628211ull;
+    };
+    mix(c.type.data(), c.type.size() + 1);
+    mix(c.wrap.data(), c.wrap.size() + 1);
+    mix(nvertices, sizeof(RtInt) * std::size_t(ncurves));
+    for (const Param& p : c.params) mix(p.token.data(), p.token.size() + 1);
     if (motion_.seen == 0)
       motion_.signature = sig;
     else if (sig != motion_.signature)
@@ -357,8 +364,11 @@ void Target::MotionEnd() {
 void Target::Declare(const char* name, const char* declaration) {
   ++calls_;
   std::string why;
-  if (!declarations_.declare(name ? name : "", declaration ? declaration : "", why))
+  if (!declarations_.declare(name ? name : "", declaration ? declaration : "", why)) {
     error("Declare: " + why);
+    return;
+  }
+  on_declare(name, declaration);
 }
 
 void write_curves(RibWriter& rib, const CurvesCall& c) {
@@ -398,6 +408,10 @@ void RibTarget::on_motion_begin(const RtFloat* t, int n) {
 }
 
 void RibTarget::on_motion_end() { rib_.request("MotionEnd"); }
+
+void RibTarget::on_declare(const char* name, const char* declaration) {
+  rib_.request("Declare").str(name).str(declaration);
+}
 
 const CapturedParam* CapturedCurves::find(std::string_view name) const {
   for (const CapturedParam& p : params)

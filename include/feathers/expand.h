@@ -22,8 +22,9 @@
 //    largest face of the box passed to expand() (feather_detail passes
 //    control_bound(), a cheap stand-in for the bound); the wanted count is
 //    n = clamp(lod * L_pixels, min(N, kMinBarbs), N). Barbs are kept by level:
-//    level m holds the barbs whose index is a multiple of 2^m. With
-//    n_m = 1 + (N - 1) / 2^m barbs at level m, the smallest m with n_m <= n is
+//    level m holds the barbs whose index is a multiple of 2^m, and the tip
+//    barb N - 1 (so the vane keeps its outline). With
+//    n_m = 1 + ceil((N - 1) / 2^m) barbs at level m, the smallest m with n_m <= n is
 //    kept whole and the barbs of level m-1 that it lacks fade in, their width
 //    scaled by (n - n_m) / (n_{m-1} - n_m). Every width is scaled by N / n
 //    (at most kMaxWidthScale) so that the vane keeps its coverage. The result
@@ -77,8 +78,8 @@ struct Expansion {
 /// Barbs of one side at a given detail (see the level-of-detail rule above).
 struct LodChoice {
   int full = 0;        ///< N
-  int step = 1;        ///< emitted barbs are the multiples of step
-  int keep_step = 1;   ///< those that are multiples of keep_step are whole
+  int step = 1;        ///< emitted barbs are the multiples of step, and the tip barb
+  int keep_step = 1;   ///< those that are multiples of keep_step are whole, and the tip
   float fade = 1.0f;   ///< width factor of the others
   float width_scale = 1.0f;
 };

@@ -16,6 +16,7 @@
 #include "feathers/rib_writer.h"
 
 #include <cstddef>
+#include <cstdint>
 #include <map>
 #include <string>
 #include <string_view>
@@ -126,6 +127,7 @@ class Target {
   virtual void on_curves(const CurvesCall&) {}
   virtual void on_motion_begin(const RtFloat*, int) {}
   virtual void on_motion_end() {}
+  virtual void on_declare(const char*, const char*) {}
   void error(std::string what);
   /// Whether Curves checks every float for finiteness (off for benchmarks).
   bool check_values_ = true;
@@ -138,7 +140,7 @@ class Target {
   struct Motion {
     int expected = 0;
     int seen = 0;
-    std::string signature;  ///< counts and tokens of the first request
+    std::uint64_t signature = 0;  ///< hash of the first request's counts and tokens
   };
   std::vector<char> blocks_;  ///< 'A' attribute, 'M' motion
   std::vector<Attributes> attributes_{Attributes{}};
@@ -161,6 +163,7 @@ class RibTarget : public Target {
   void on_curves(const CurvesCall& c) override;
   void on_motion_begin(const RtFloat* t, int n) override;
   void on_motion_end() override;
+  void on_declare(const char* name, const char* declaration) override;
 
  private:
   RibWriter rib_;
