@@ -9,6 +9,8 @@ FEATHERS_NAMESPACE_BEGIN
 
 namespace {
 
+static_assert(Limits::kMinRachisLength == 1e-6f, "validate() names the limit");
+
 bool finite_bounded(float v) { return std::isfinite(v) && std::fabs(v) <= Limits::kMaxMagnitude; }
 
 bool finite_bounded(const glm::vec3& v) {
@@ -58,10 +60,8 @@ std::string validate(const Feather& f, int samples) {
     const std::string where = samples > 1 ? " at motion sample " + std::to_string(i) : "";
     if (!finite_bounded(pose.rachis)) return "rachis CVs must be finite" + where;
     if (!finite_bounded(pose.skin_normal)) return "skin normal must be finite" + where;
-    if (bezier_arc_length(pose.rachis) <= 0.0f ||
-        glm::length(pose.rachis[3] - pose.rachis[0]) + glm::length(pose.rachis[1] - pose.rachis[0]) <=
-            0.0f)
-      return "rachis has zero length" + where;
+    if (!(bezier_arc_length(pose.rachis) >= Limits::kMinRachisLength))
+      return "rachis is shorter than 1e-6" + where;
     for (int s = 0; s < 2; ++s)
       for (int k = 0; k < f.params[s].count; ++k)
         if (!finite_bounded(pose.barbs[s][k]))

@@ -89,9 +89,11 @@ class Decoder {
   }
 
  private:
-  bool fail(const std::string& what) {
+  bool fail(const std::string& what) { return fail_at(in_.token_offset(), what); }
+
+  bool fail_at(std::size_t offset, const std::string& what) {
     if (!error_.empty()) return false;
-    error_offset_ = in_.token_offset();
+    error_offset_ = offset;
     std::string e = "byte " + std::to_string(error_offset_);
     if (ctx_.feather >= 0) {
       e += ", feather " + std::to_string(ctx_.feather);
@@ -123,8 +125,8 @@ class Decoder {
       return fail("expected a number, found " + shown(tok));
     }
     if (!std::isfinite(v) || std::fabs(v) > Limits::kMaxMagnitude)
-      return fail("number " + shown(tok) + " is not finite or exceeds " +
-                  std::to_string(Limits::kMaxMagnitude));
+      return fail("number " + shown(tok) + " is not finite or exceeds 1e15 in magnitude");
+    static_assert(Limits::kMaxMagnitude == 1e15f, "the message above names the limit");
     return true;
   }
 
@@ -221,9 +223,9 @@ class Decoder {
   bool parse(FeatherSet& set) {
     if (!expect(kPayloadMagic, "format version (a payload starts with FD1)")) return false;
     int feathers = 0, samples = 0;
-    if (!read_int(feathers, 1, Limits::kMaxFeathersPerPayload, "feather count") ||
-        !read_int(samples, 1, Limits::kMaxMotionSamples, "motion sample count"))
-      return false;
+    if (!read_int(feathers, 1, Limits::kMaxFeathersPerPayload, "feather count")) return false;
+    const std::size_t feathers_offset = in_.token_offset();
+    if (!read_int(samples, 1, Limits::kMaxMotionSamples, "motion sample count")) return false;
     set.times.assign(std::size_t(samples), 0.0f);
     for (int i = 0; i < samples; ++i) {
       if (!read_float(set.times[std::size_t(i)], "motion sample time")) return false;
@@ -237,8 +239,11 @@ class Decoder {
     // Each feather takes at least 30 bytes ("F 0 0 0 0 0 0 0 0 0 2 0 1 2 0 1 P" and its CVs
     // are far more); never reserve more than the text could hold.
     const std::size_t room = in_.remaining() / 30 + 1;
-    if (std::size_t(feathers) > room)
-      return fail("the payload is too short for " + std::to_string(feathers) + " feathers");
+    if (std::size_t(feathers) > room) {
+      ctx_.field = "feather count";
+      return fail_at(feathers_offset,
+                     "the payload is too short for " + std::to_string(feathers) + " feathers");
+    }
     set.feathers.resize(std::size_t(feathers));
     long long barb_samples = 0;
     for (int i = 0; i < feathers; ++i) {
@@ -254,8 +259,8 @@ class Decoder {
     }
     ctx_ = Context{};
     if (!in_.at_end()) {
-      in_.next();
-      return fail("unexpected text after the last feather: " + shown(in_.next()));
+      const std::string_view extra = in_.next();
+      return fail("unexpected text after the last feather: " + shown(extra));
     }
     return true;
   }

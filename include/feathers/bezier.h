@@ -108,17 +108,24 @@ inline Bounds bezier_bounds_tight(const Cubic3& c) {
   b.add(c[0]);
   b.add(c[3]);
   for (int axis = 0; axis < 3; ++axis) {
-    // dP/dt / 3 = a t^2 + b t + k with the Bernstein coefficients below.
-    const float d0 = c[1][axis] - c[0][axis];
-    const float d1 = c[2][axis] - c[1][axis];
-    const float d2 = c[3][axis] - c[2][axis];
+    // dP/dt / 3 = a t^2 + b t + k with the Bernstein coefficients below,
+    // scaled to the largest of them so that the thresholds are relative and
+    // the roots do not depend on the curve's size.
+    float d0 = c[1][axis] - c[0][axis];
+    float d1 = c[2][axis] - c[1][axis];
+    float d2 = c[3][axis] - c[2][axis];
+    const float m = std::max({std::fabs(d0), std::fabs(d1), std::fabs(d2)});
+    if (!(m > 0.0f)) continue;
+    d0 /= m;
+    d1 /= m;
+    d2 /= m;
     const float a = d0 - 2.0f * d1 + d2;
     const float bq = 2.0f * (d1 - d0);
     const float k = d0;
     float roots[2];
     int n = 0;
-    if (std::fabs(a) < 1e-12f) {
-      if (std::fabs(bq) > 1e-12f) roots[n++] = -k / bq;
+    if (std::fabs(a) < 1e-7f) {
+      if (bq != 0.0f) roots[n++] = -k / bq;
     } else {
       const float disc = bq * bq - 4.0f * a * k;
       if (disc >= 0.0f) {

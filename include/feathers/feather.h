@@ -33,6 +33,10 @@ struct Limits {
   /// Largest magnitude of any coordinate, width or density: beyond it the
   /// arithmetic of expansion and bounds could overflow single precision.
   static constexpr float kMaxMagnitude = 1e15f;
+  /// Shortest rachis arc length (in any scene unit, a feather shorter than a
+  /// millionth of it is a mistake); it keeps every length the expansion
+  /// divides by well inside single precision.
+  static constexpr float kMinRachisLength = 1e-6f;
 };
 
 /// The sides of the vane, looking down the rachis from root to tip with the

@@ -40,7 +40,8 @@ inline glm::vec3 any_perpendicular(const glm::vec3& n) {
 
 /// The unit tangent of a cubic at t, robust where the derivative vanishes
 /// (coincident control points at an end): falls back to the next difference
-/// and finally to the chord. Requires a curve that is not a single point.
+/// and finally to the chord. Requires a control polygon longer than about
+/// 1e-9 (feathers refuse rachises shorter than Limits::kMinRachisLength).
 inline glm::vec3 bezier_unit_tangent(const Cubic3& c, float t) {
   glm::vec3 d = bezier_derivative(c, t);
   float len2 = glm::dot(d, d);

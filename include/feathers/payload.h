@@ -22,7 +22,7 @@
 //   density         >= 0: barbs per unit of rachis arc length, per side
 //   widths, r g b   >= 0
 //   nleft, nright   2 .. Limits::kMaxControlBarbs; t strictly increasing in [0, 1]
-//   rachis          4 CVs, x y z each, root first; a barb likewise
+//   rachis          4 CVs, x y z each, root first, arc length >= 1e-6; a barb likewise
 //
 // Every number is finite and at most Limits::kMaxMagnitude in magnitude.
 // "F" and "P" are markers that make a misaligned payload fail at once.
