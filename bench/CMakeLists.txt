@@ -1,0 +1,14 @@
+# bench_subdivide: feather_detail's Subdivide, loaded as a renderer loads it,
+# against a naive per-barb baseline on the same fixed workload. Run it pinned
+# to one core, e.g.
+#   taskset -c 1 bench/bench_subdivide --benchmark_repetitions=3
+add_executable(bench_subdivide bench_subdivide.cpp)
+target_link_libraries(bench_subdivide PRIVATE feathers_ri feathers_core feathers_warnings
+                      benchmark::benchmark ${CMAKE_DL_LIBS})
+target_compile_definitions(bench_subdivide PRIVATE
+  FEATHERS_DSO_PATH="$<TARGET_FILE:feather_detail>")
+add_dependencies(bench_subdivide feather_detail)
+
+# bench_bezier: De Casteljau against the Bernstein form.
+add_executable(bench_bezier bench_bezier.cpp)
+target_link_libraries(bench_bezier PRIVATE feathers_core feathers_warnings benchmark::benchmark)

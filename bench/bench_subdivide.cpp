@@ -1,0 +1,363 @@
+// feather_detail's Subdivide on a fixed workload, beside a naive baseline.
+//
+// The workload: 64 feathers built in code (deterministically), each with the
+// default VaneShape on a gently bent rachis of length 1 to 3, skin normals
+// varied, and a barb density giving 200 barbs per side at full detail.
+//
+// BM_Subdivide loads the real feather_detail.so as a renderer does (this
+// build's, or the one named by FEATHERS_BENCH_DSO), converts the payload
+// once, and times Subdivide into a counting Ri target.
+// BM_NaiveBaseline does what a per-barb DSO of the old pipeline did: scalar
+// De Casteljau per coordinate for the root, control barbs interpolated in
+// world space, a heap allocation and one RiCurves call per barb, through the
+// same Ri stub. It emits P and width only (no normals, no motion).
+//
+// Counters: barbs/s (barbs emitted per second of CPU time), barbs/feather,
+// calls/feather (Ri calls per feather), curves/call, and faults/iter (minor
+// page faults per iteration: memory the allocator handed back to the system
+// and that the next iteration faults in again). After the table, each
+// benchmark's barb rate is printed with its ratio to the baseline's.
+#include "feathers/expand.h"
+#include "feathers/payload.h"
+#include "feathers/procedural_host.h"
+#include "feathers/ri_stub.h"
+#include "feathers/vane.h"
+
+#include <benchmark/benchmark.h>
+#include <glm/geometric.hpp>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace feathers;
+
+constexpr int kFeathers = 64;
+constexpr int kBarbsPerSide = 200;
+
+/// SplitMix64: the same numbers on every platform and standard library.
+class Rng {
+ public:
+  explicit Rng(std::uint64_t seed) : state_(seed) {}
+  std::uint64_t next() {
+    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  }
+  /// Uniform in [lo, hi).
+  float uniform(float lo, float hi) { return lo + (hi - lo) * float(next() >> 40) * 0x1p-24f; }
+
+ private:
+  std::uint64_t state_;
+};
+
+/// A gently bent rachis: straight along dir, its far half bowed toward bend.
+Cubic3 bent_rachis(const glm::vec3& root, const glm::vec3& dir, const glm::vec3& bend, float length,
+                   float bow) {
+  return {root, root + dir * (length / 3.0f),
+          root + dir * (2.0f * length / 3.0f) + bend * (0.05f * bow * length),
+          root + dir * length + bend * (0.15f * bow * length)};
+}
+
+/// The fixed workload: kFeathers feathers on an 8 x 8 patch of skin, with
+/// `samples` motion samples (the later ones moved and flexed a little).
+FeatherSet make_set(int samples, bool ribbons) {
+  Rng rng(0x5EEDF00Dull);
+  const VaneShape shape;
+  FeatherSet set;
+  set.times.clear();
+  for (int s = 0; s < samples; ++s)
+    set.times.push_back(samples > 1 ? float(s) / float(samples - 1) : 0.0f);
+  set.ribbons = ribbons;
+  set.lod = 1.0f;
+  for (int i = 0; i < kFeathers; ++i) {
+    const glm::vec3 root(0.5f * float(i % 8), 0.0f, 0.5f * float(i / 8));
+    const glm::vec3 dir =
+        glm::normalize(glm::vec3(rng.uniform(-0.3f, 0.3f), rng.uniform(0.1f, 0.5f), 1.0f));
+    const glm::vec3 normal =
+        glm::normalize(glm::vec3(rng.uniform(-0.4f, 0.4f), 1.0f, rng.uniform(-0.4f, 0.4f)));
+    const glm::vec3 bend = glm::normalize(normal - glm::dot(normal, dir) * dir);
+    const float length = rng.uniform(1.0f, 3.0f);
+    const float bow = rng.uniform(-1.0f, 1.0f);
+    const glm::vec3 velocity(rng.uniform(-0.05f, 0.05f), rng.uniform(-0.05f, 0.05f),
+                             rng.uniform(-0.05f, 0.05f));
+    const float flex = rng.uniform(-0.2f, 0.2f);
+
+    Feather f;
+    f.id = std::uint64_t(1000 + i);
+    f.barb_width_root = 0.004f * length;
+    f.barb_width_tip = 0.001f * length;
+    f.rachis_width_root = 0.02f * length;
+    f.rachis_width_tip = 0.004f * length;
+    f.color = glm::vec3(rng.uniform(0.2f, 0.8f), rng.uniform(0.2f, 0.8f), rng.uniform(0.2f, 0.8f));
+    f.params[kLeft] = f.params[kRight] = vane_params(shape);
+    for (int s = 0; s < samples; ++s) {
+      FeatherPose pose;
+      pose.rachis =
+          bent_rachis(root + velocity * float(s), dir, bend, length, bow + flex * float(s));
+      pose.skin_normal = normal;
+      build_vane(shape, pose);
+      f.poses.push_back(pose);
+    }
+    // Both sides span the same parameters, so one density gives both
+    // kBarbsPerSide barbs.
+    const ControlParams& p = f.params[kLeft];
+    f.barb_density =
+        float(kBarbsPerSide) / bezier_arc_length(f.poses[0].rachis, p.t[0], p.t[p.count - 1]);
+    set.feathers.push_back(std::move(f));
+  }
+  const std::string why = validate(set);
+  if (!why.empty()) {
+    std::fprintf(stderr, "bench_subdivide: invalid workload: %s\n", why.c_str());
+    std::exit(1);
+  }
+  return set;
+}
+
+/// The workload and its payload, built once per (samples, ribbons).
+struct Workload {
+  FeatherSet set;
+  std::string payload;
+};
+const Workload& workload(int samples, bool ribbons) {
+  static std::map<std::pair<int, bool>, Workload> cache;
+  auto it = cache.find({samples, ribbons});
+  if (it == cache.end()) {
+    Workload w;
+    w.set = make_set(samples, ribbons);
+    w.payload = encode_payload(w.set);
+    it = cache.emplace(std::make_pair(samples, ribbons), std::move(w)).first;
+  }
+  return it->second;
+}
+
+/// A detail at which a feather of average vane length wants 75 barbs per
+/// side: most feathers keep their level-2 barbs whole and fade in level 1
+/// (about half of the full count is emitted). Detail is measured against the
+/// box feather_detail measures it against, control_bound().
+float mid_detail() {
+  const FeatherSet& set = workload(1, true).set;
+  double vane = 0.0;
+  for (const Feather& f : set.feathers) {
+    const ControlParams& p = f.params[kLeft];
+    vane += double(bezier_arc_length(f.poses[0].rachis, p.t[0], p.t[p.count - 1]));
+  }
+  vane /= double(set.feathers.size());
+  const float ppu = float(75.0 / vane) / set.lod;
+  const glm::vec3 e = control_bound(set).extent();
+  const float area = std::max({e.x * e.y, e.y * e.z, e.x * e.z});
+  return ppu * ppu * area;
+}
+
+/// Minor page faults of the process so far.
+double page_faults() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_minflt);
+}
+
+void report(benchmark::State& state, const ri::CountingTarget& target, double barbs,
+            double faults) {
+  const double iterations = double(state.iterations());
+  state.counters["faults/iter"] = faults / iterations;
+  state.counters["barbs/s"] = benchmark::Counter(barbs, benchmark::Counter::kIsRate);
+  state.counters["barbs/feather"] = barbs / iterations / kFeathers;
+  state.counters["calls/feather"] = double(target.calls()) / iterations / kFeathers;
+  state.counters["curves/call"] = double(target.curves) / double(target.curves_calls);
+  if (!target.errors().empty()) state.SkipWithError(target.errors().front().c_str());
+}
+
+struct Variant {
+  int samples;
+  bool ribbons;
+  bool mid;  ///< at mid_detail() rather than RI_INFINITY
+};
+
+/// The DSO under test: this build's, or FEATHERS_BENCH_DSO to compare another.
+std::string dso_path() {
+  const char* env = std::getenv("FEATHERS_BENCH_DSO");
+  return env && *env ? env : FEATHERS_DSO_PATH;
+}
+
+void BM_Subdivide(benchmark::State& state, Variant v) {
+  ri::ProceduralDso dso;
+  if (!dso.open(dso_path())) {
+    state.SkipWithError(dso.error().c_str());
+    return;
+  }
+  const RtPointer data = dso.convert(workload(v.samples, v.ribbons).payload.c_str());
+  if (!data) {
+    state.SkipWithError("ConvertParameters refused the workload");
+    return;
+  }
+  const float detail = v.mid ? mid_detail() : RI_INFINITY;
+  ri::CountingTarget target;
+  const double faults = page_faults();
+  {
+    ri::TargetScope scope(target);
+    for (auto _ : state) dso.subdivide(data, detail);
+  }
+  const double new_faults = page_faults() - faults;
+  dso.free(data);
+  // Per motion sample: one rachis curve per feather, then the barbs.
+  const double curves = double(target.curves) / double(v.samples);
+  report(state, target, curves - double(kFeathers) * double(state.iterations()), new_faults);
+}
+
+BENCHMARK_CAPTURE(BM_Subdivide, static_ribbons, Variant{1, true, false})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Subdivide, static_curves, Variant{1, false, false})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Subdivide, motion2_ribbons, Variant{2, true, false})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Subdivide, motion2_curves, Variant{2, false, false})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Subdivide, static_ribbons_mid_detail, Variant{1, true, true})
+    ->Unit(benchmark::kMicrosecond);
+
+// The baseline, written as the original C DSO was.
+
+RtToken token(const char* s) { return const_cast<RtToken>(s); }
+
+RtBasis kBezierBasis = {{-1, 3, -3, 1}, {3, -6, 3, 0}, {-3, 3, 0, 0}, {1, 0, 0, 0}};
+
+/// One coordinate of a cubic Bezier at t, by De Casteljau.
+float PointOnBezier(float t, float cv1, float cv2, float cv3, float cv4) {
+  const float s = 1.0f - t;
+  const float a = s * cv1 + t * cv2;
+  const float b = s * cv2 + t * cv3;
+  const float c = s * cv3 + t * cv4;
+  const float ab = s * a + t * b;
+  const float bc = s * b + t * c;
+  return s * ab + t * bc;
+}
+
+void naive_feather(const Feather& f) {
+  const FeatherPose& pose = f.poses[0];
+  const Cubic3& r = pose.rachis;
+  for (int side = 0; side < 2; ++side) {
+    const ControlParams& p = f.params[side];
+    const int n = full_barb_count(f, side);
+    const float t0 = p.t[0], t1 = p.t[p.count - 1];
+    int k = 0;
+    for (int i = 0; i < n; ++i) {
+      const float t = t0 + (t1 - t0) * float(i) / float(n - 1);
+      while (k < p.count - 2 && t > p.t[k + 1]) ++k;
+      const float u = (t - p.t[k]) / (p.t[k + 1] - p.t[k]);
+      const Cubic3& a = pose.barbs[side][k];
+      const Cubic3& b = pose.barbs[side][k + 1];
+      float root[3];
+      for (int c = 0; c < 3; ++c) root[c] = PointOnBezier(t, r[0][c], r[1][c], r[2][c], r[3][c]);
+
+      float* P = new float[12];
+      float* width = new float[2];
+      for (int j = 0; j < 4; ++j)
+        for (int c = 0; c < 3; ++c)
+          P[3 * j + c] = root[c] + (1.0f - u) * (a[j][c] - a[0][c]) + u * (b[j][c] - b[0][c]);
+      width[0] = f.barb_width_root;
+      width[1] = f.barb_width_tip;
+      RtInt nvertices = 4;
+      RtToken tokens[2] = {token("P"), token("width")};
+      RtPointer params[2] = {P, width};
+      RiCurvesV(token("cubic"), 1, &nvertices, token("nonperiodic"), 2, tokens, params);
+      delete[] P;
+      delete[] width;
+    }
+  }
+}
+
+void BM_NaiveBaseline(benchmark::State& state) {
+  const DecodeResult decoded = decode_payload(workload(1, false).payload);
+  if (!decoded.ok) {
+    state.SkipWithError(decoded.error.c_str());
+    return;
+  }
+  ri::CountingTarget target;
+  const double faults = page_faults();
+  {
+    ri::TargetScope scope(target);
+    for (auto _ : state) {
+      RiAttributeBegin();
+      RiBasis(kBezierBasis, 3, kBezierBasis, 3);
+      for (const Feather& f : decoded.set.feathers) naive_feather(f);
+      RiAttributeEnd();
+    }
+  }
+  report(state, target, double(target.curves), page_faults() - faults);
+}
+
+BENCHMARK(BM_NaiveBaseline)->Unit(benchmark::kMicrosecond);
+
+/// The console table, then each benchmark's barb rate and its ratio to the
+/// baseline's (medians when repeated, else the mean of the runs).
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  using ConsoleReporter::ConsoleReporter;
+
+  void ReportRuns(const std::vector<Run>& runs) override {
+    ConsoleReporter::ReportRuns(runs);
+    for (const Run& r : runs) {
+      const auto it = r.counters.find("barbs/s");
+      if (r.error_occurred || it == r.counters.end()) continue;
+      Rate& rate = rates_[r.run_name.str()];
+      if (r.run_type == Run::RT_Aggregate) {
+        if (r.aggregate_name == "median") rate.median = it->second.value;
+      } else {
+        rate.sum += it->second.value;
+        ++rate.runs;
+      }
+    }
+  }
+
+  void Finalize() override {
+    ConsoleReporter::Finalize();
+    std::ostream& out = GetOutputStream();
+    const auto base = rates_.find("BM_NaiveBaseline");
+    out << "\nBarbs per second (" << (any_median() ? "median of repetitions" : "mean of runs")
+        << ") and ratio to BM_NaiveBaseline:\n";
+    for (const auto& [name, rate] : rates_) {
+      char line[160];
+      int n = std::snprintf(line, sizeof line, "  %-45s %9.2f M barbs/s", name.c_str(),
+                            rate.value() * 1e-6);
+      if (base != rates_.end() && base->second.value() > 0.0 && n > 0 && n < int(sizeof line))
+        std::snprintf(line + n, sizeof line - std::size_t(n), "   ours / baseline = %6.2f",
+                      rate.value() / base->second.value());
+      out << line << "\n";
+    }
+    out.flush();
+  }
+
+ private:
+  struct Rate {
+    double median = -1.0;
+    double sum = 0.0;
+    int runs = 0;
+    double value() const { return median >= 0.0 ? median : (runs ? sum / runs : 0.0); }
+  };
+  bool any_median() const {
+    for (const auto& [name, rate] : rates_)
+      if (rate.median >= 0.0) return true;
+    return false;
+  }
+  std::map<std::string, Rate> rates_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  RatioReporter reporter(benchmark::ConsoleReporter::OO_Tabular);
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,593 @@
+// Golden-RIB tests of feather_detail.so: small feathers built in code from
+// explicit CVs, encoded as payloads, handed to the DSO through dlopen as a
+// renderer would, and the RIB it emits (captured by the stub Ri layer) diffed
+// against tests/golden/<name>.rib. The payload of each case is kept beside
+// it as tests/golden/<name>.payload, so that a change of the codec shows too.
+//
+// Set FEATHERS_UPDATE_GOLDEN=1 to (re)write the golden files; without it
+// they are only read.
+#include "dso_support.h"
+
+#include "feathers/bezier.h"
+#include "feathers/expand.h"
+#include "feathers/feather.h"
+#include "feathers/frame.h"
+#include "feathers/payload.h"
+#include "feathers/vane.h"
+
+#include <gtest/gtest.h>
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace feathers;
+using dsotest::dso;
+
+// ---------------------------------------------------------------------------
+// Golden files
+
+std::string golden_path(const std::string& name, const char* ext) {
+  return std::string(FEATHERS_GOLDEN_DIR) + "/" + name + ext;
+}
+
+bool update_requested() {
+  const char* v = std::getenv("FEATHERS_UPDATE_GOLDEN");
+  return v && std::string(v) == "1";
+}
+
+bool read_file(const std::string& path, std::string& out) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  std::ostringstream s;
+  s << in.rdbuf();
+  out = s.str();
+  return true;
+}
+
+bool write_file(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+  return bool(out);
+}
+
+/// Splits RIB into rows for display: one per request, and the values of each
+/// array `per_row` to a row, so that a diff points at the curve that changed.
+std::vector<std::string> rib_rows(const std::string& text, std::size_t per_row = 12) {
+  std::vector<std::string> rows;
+  for (const std::string& line : dsotest::lines_of(text)) {
+    const std::size_t indent = line.find_first_not_of(' ');
+    const std::string pad(indent == std::string::npos ? 0 : indent + 4, ' ');
+    std::string row;
+    bool fresh = false;  // a continuation row with nothing on it yet
+    auto flush = [&] {
+      while (!row.empty() && row.back() == ' ') row.pop_back();
+      if (!row.empty()) rows.push_back(row);
+      row = pad;
+      fresh = true;
+    };
+    row.clear();
+    for (std::size_t i = 0; i < line.size();) {
+      const char c = line[i];
+      if (c == '"') {  // a string literal, escapes included
+        std::size_t j = i + 1;
+        while (j < line.size() && line[j] != '"') j += line[j] == '\\' ? 2 : 1;
+        row += line.substr(i, j + 1 - i);
+        fresh = false;
+        i = j + 1;
+      } else if (c == '[') {
+        flush();
+        const std::size_t close = std::min(line.find(']', i), line.size());
+        std::istringstream values(line.substr(i + 1, close - i - 1));
+        std::string v;
+        std::size_t n = 0;
+        row += "[";
+        while (values >> v) {
+          if (n && n % per_row == 0) flush();
+          row += (n % per_row ? " " : "") + v;
+          ++n;
+        }
+        row += "]";
+        flush();
+        i = close + 1;
+      } else {
+        if (c != ' ' || !fresh) row += c;
+        fresh = fresh && c == ' ';
+        ++i;
+      }
+    }
+    flush();
+  }
+  return rows;
+}
+
+/// Splits a payload into rows for display: a row at each "F" and "P" marker,
+/// at most 12 numbers to a row.
+std::vector<std::string> payload_rows(const std::string& text) {
+  std::vector<std::string> rows;
+  std::istringstream in(text);
+  std::string tok, row;
+  std::size_t n = 0;
+  while (in >> tok) {
+    if (tok == "F" || tok == "P" || n == 12) {
+      if (!row.empty()) rows.push_back(row);
+      row.clear();
+      n = 0;
+    }
+    row += (row.empty() ? "" : " ") + tok;
+    if (tok != "F" && tok != "P") ++n;
+  }
+  if (!row.empty()) rows.push_back(row);
+  return rows;
+}
+
+/// A unified diff (3 lines of context) of two row sequences, from their
+/// longest common subsequence. Empty when they are equal.
+std::string unified_diff(const std::vector<std::string>& a, const std::vector<std::string>& b,
+                         const std::string& name_a, const std::string& name_b) {
+  // Common prefix and suffix first: they keep the LCS table small.
+  std::size_t pre = 0;
+  while (pre < a.size() && pre < b.size() && a[pre] == b[pre]) ++pre;
+  std::size_t suf = 0;
+  while (suf < a.size() - pre && suf < b.size() - pre &&
+         a[a.size() - 1 - suf] == b[b.size() - 1 - suf])
+    ++suf;
+  const std::size_t n = a.size() - pre - suf, m = b.size() - pre - suf;
+  if (n == 0 && m == 0) return {};
+
+  // ops over the whole sequences: ' ' common, '-' only in a, '+' only in b.
+  struct Op {
+    char kind;
+    std::size_t ia, ib;
+  };
+  std::vector<Op> ops;
+  for (std::size_t i = 0; i < pre; ++i) ops.push_back({' ', i, i});
+  if (n * m <= 16u * 1024u * 1024u) {
+    std::vector<std::uint32_t> len((n + 1) * (m + 1), 0);
+    auto at = [&](std::size_t i, std::size_t j) -> std::uint32_t& { return len[i * (m + 1) + j]; };
+    for (std::size_t i = n; i-- > 0;)
+      for (std::size_t j = m; j-- > 0;)
+        at(i, j) = a[pre + i] == b[pre + j] ? at(i + 1, j + 1) + 1
+                                            : std::max(at(i + 1, j), at(i, j + 1));
+    std::size_t i = 0, j = 0;
+    while (i < n || j < m) {
+      if (i < n && j < m && a[pre + i] == b[pre + j]) {
+        ops.push_back({' ', pre + i++, pre + j++});
+      } else if (i < n && (j == m || at(i + 1, j) >= at(i, j + 1))) {
+        ops.push_back({'-', pre + i++, pre + j});
+      } else {
+        ops.push_back({'+', pre + i, pre + j++});
+      }
+    }
+  } else {  // too large for a table: everything between prefix and suffix differs
+    for (std::size_t i = 0; i < n; ++i) ops.push_back({'-', pre + i, pre});
+    for (std::size_t j = 0; j < m; ++j) ops.push_back({'+', pre + n, pre + j});
+  }
+  for (std::size_t k = 0; k < suf; ++k) ops.push_back({' ', pre + n + k, pre + m + k});
+
+  std::ostringstream out;
+  out << "--- " << name_a << "\n+++ " << name_b << "\n";
+  const std::size_t kContext = 3;
+  std::size_t k = 0, printed = 0;
+  while (k < ops.size()) {
+    if (ops[k].kind == ' ') {
+      ++k;
+      continue;
+    }
+    // A hunk: kContext rows before this change, through every change that
+    // follows within 2 * kContext common rows, and kContext rows after.
+    const std::size_t begin = std::max(k >= kContext ? k - kContext : 0, printed);
+    std::size_t last_change = k;
+    for (std::size_t q = k + 1; q < ops.size(); ++q) {
+      if (ops[q].kind != ' ')
+        last_change = q;
+      else if (q - last_change > 2 * kContext)
+        break;
+    }
+    const std::size_t end = std::min(ops.size(), last_change + 1 + kContext);
+    std::size_t na = 0, nb = 0;
+    for (std::size_t q = begin; q < end; ++q) {
+      na += ops[q].kind != '+';
+      nb += ops[q].kind != '-';
+    }
+    out << "@@ -" << ops[begin].ia + (na ? 1 : 0) << "," << na << " +" << ops[begin].ib + (nb ? 1 : 0)
+        << "," << nb << " @@\n";
+    for (std::size_t q = begin; q < end; ++q) {
+      const Op& o = ops[q];
+      out << o.kind << (o.kind == '+' ? b[o.ib] : a[o.ia]) << "\n";
+    }
+    k = printed = end;
+  }
+  return out.str();
+}
+
+/// Compares `actual` with the golden file at path, or rewrites the file when
+/// FEATHERS_UPDATE_GOLDEN=1. `rows` splits a text for the diff.
+template <class Rows>
+void check_golden(const std::string& path, const std::string& actual, Rows rows) {
+  if (update_requested()) {
+    std::string old;
+    const bool had = read_file(path, old);
+    if (had && old == actual) {
+      std::printf("[ golden   ] %s is up to date\n", path.c_str());
+      return;
+    }
+    ASSERT_TRUE(write_file(path, actual)) << "cannot write " << path;
+    std::printf("[ golden   ] wrote %s (FEATHERS_UPDATE_GOLDEN=1)\n", path.c_str());
+    return;
+  }
+  std::string expected;
+  ASSERT_TRUE(read_file(path, expected))
+      << "missing golden file " << path << "; run with FEATHERS_UPDATE_GOLDEN=1 to create it";
+  if (expected == actual) return;
+  ADD_FAILURE() << "output differs from the golden file " << path
+                << " (arrays wrapped at 12 values for display; run with "
+                   "FEATHERS_UPDATE_GOLDEN=1 to accept the new output)\n"
+                << unified_diff(rows(expected), rows(actual), path, "actual");
+}
+
+// ---------------------------------------------------------------------------
+// The cases: feathers from explicit CVs
+
+constexpr float kDegrees = 3.14159265358979323846f / 180.0f;
+
+/// A vane with the default shape (control barbs at 0.2, 0.3, 0.8, 1.0).
+VaneShape default_shape() { return VaneShape{}; }
+
+/// The pose of a rachis with the skin normal, its control barbs built from shape.
+FeatherPose pose_of(const Cubic3& rachis, const glm::vec3& skin_normal, const VaneShape& shape) {
+  FeatherPose pose;
+  pose.rachis = rachis;
+  pose.skin_normal = skin_normal;
+  build_vane(shape, pose);
+  return pose;
+}
+
+/// A feather with the same widths throughout the cases, one pose per entry.
+Feather feather_of(std::uint64_t id, float density, const glm::vec3& color, const VaneShape& shape,
+                   std::vector<FeatherPose> poses) {
+  Feather f;
+  f.id = id;
+  f.barb_density = density;
+  f.barb_width_root = 0.02f;
+  f.barb_width_tip = 0.005f;
+  f.rachis_width_root = 0.06f;
+  f.rachis_width_tip = 0.02f;
+  f.color = color;
+  f.params[kLeft] = vane_params(shape);
+  f.params[kRight] = vane_params(shape);
+  f.poses = std::move(poses);
+  return f;
+}
+
+FeatherSet set_of(std::vector<Feather> feathers, std::vector<float> times = {0.0f},
+                  bool ribbons = true) {
+  FeatherSet s;
+  s.times = std::move(times);
+  s.ribbons = ribbons;
+  s.lod = 1.0f;
+  s.feathers = std::move(feathers);
+  return s;
+}
+
+const glm::vec3 kUp{0.0f, 1.0f, 0.0f};
+const glm::vec3 kBrown{0.8f, 0.6f, 0.4f};
+
+/// A rachis 3 units long along +z from the origin: the vane (0.2 .. 1.0) is
+/// 2.4 long, so density 8 gives 19 barbs a side.
+const Cubic3 kStraight = {glm::vec3(0, 0, 0), glm::vec3(0, 0, 1), glm::vec3(0, 0, 2),
+                          glm::vec3(0, 0, 3)};
+
+Feather straight_feather() {
+  return feather_of(1, 8.0f, kBrown, default_shape(),
+                    {pose_of(kStraight, kUp, default_shape())});
+}
+
+/// Rotates v about the unit axis k by angle a (Rodrigues).
+glm::vec3 rotate(const glm::vec3& v, const glm::vec3& k, float a) {
+  return v * std::cos(a) + glm::cross(k, v) * std::sin(a) + k * glm::dot(k, v) * (1.0f - std::cos(a));
+}
+
+struct Case {
+  const char* name;
+  FeatherSet set;
+  RtFloat detail;
+};
+
+std::vector<Case> make_cases() {
+  std::vector<Case> cases;
+
+  cases.push_back({"straight", set_of({straight_feather()}), RI_INFINITY});
+
+  {
+    // Curls from +z at the root to +y at the tip: up (the skin normal) turns
+    // with the rachis, from +y to -z.
+    const Cubic3 rachis = {glm::vec3(0, 0, 0), glm::vec3(0, 0, 2), glm::vec3(0, 1.5f, 3),
+                           glm::vec3(0, 3, 3)};
+    cases.push_back({"bent",
+                     set_of({feather_of(2, 5.0f, kBrown, default_shape(),
+                                        {pose_of(rachis, kUp, default_shape())})}),
+                     RI_INFINITY});
+  }
+
+  {
+    // Each control barb turned about the rachis tangent by 90 degrees times
+    // its rachis parameter: the vane twists from nearly flat to upright.
+    FeatherPose pose = pose_of(kStraight, kUp, default_shape());
+    const VaneShape shape = default_shape();
+    for (int s = 0; s < 2; ++s)
+      for (int k = 0; k < shape.count; ++k) {
+        const float t = shape.t[std::size_t(k)];
+        const glm::vec3 axis = bezier_unit_tangent(kStraight, t);
+        Cubic3& barb = pose.barbs[std::size_t(s)][std::size_t(k)];
+        for (std::size_t j = 1; j < 4; ++j)
+          barb[j] = barb[0] + rotate(barb[j] - barb[0], axis, 90.0f * kDegrees * t);
+      }
+    cases.push_back({"twisted", set_of({feather_of(3, 8.0f, kBrown, shape, {pose})}), RI_INFINITY});
+  }
+
+  // A few pixels: the rachis and the fewest barbs (Lod::kMinBarbs a side).
+  cases.push_back({"low_detail", set_of({straight_feather()}), 4.0f});
+
+  // Between: whole barbs of a coarser level, the others fading in.
+  cases.push_back({"mid_detail", set_of({straight_feather()}), 30.0f});
+
+  {
+    // Far below RI_INFINITY but large: everything, as at RI_INFINITY. An
+    // asymmetric flight feather, five control barbs a side, the left vane
+    // narrower, on a gently curved rachis.
+    VaneShape shape;
+    shape.count = 5;
+    shape.t = {0.1f, 0.25f, 0.5f, 0.75f, 1.0f};
+    shape.length = {0.1f, 0.2f, 0.22f, 0.15f, 0.04f};
+    shape.angle = {75.0f, 60.0f, 50.0f, 40.0f, 20.0f};
+    shape.curl = {20.0f, 18.0f, 15.0f, 10.0f, 5.0f};
+    shape.lift = {3.0f, 3.0f, 2.0f, 1.0f, 0.0f};
+    shape.side_scale = {0.55f, 1.0f};
+    const Cubic3 rachis = {glm::vec3(0, 0, 0), glm::vec3(0.1f, 0, 1.2f), glm::vec3(0.3f, 0, 2.4f),
+                           glm::vec3(0.6f, 0, 3.5f)};
+    cases.push_back({"high_detail",
+                     set_of({feather_of(4, 6.0f, glm::vec3(0.3f, 0.3f, 0.35f), shape,
+                                        {pose_of(rachis, kUp, shape)})}),
+                     1.0e6f});
+  }
+
+  {
+    // Shutter 0 .. 0.5: the feather moves along +x and its tip swings up.
+    const Cubic3 later = {glm::vec3(0.2f, 0, 0), glm::vec3(0.3f, 0, 1), glm::vec3(0.5f, 0.1f, 2),
+                          glm::vec3(0.8f, 0.3f, 2.9f)};
+    cases.push_back(
+        {"motion",
+         set_of({feather_of(5, 8.0f, kBrown, default_shape(),
+                            {pose_of(kStraight, kUp, default_shape()),
+                             pose_of(later, kUp, default_shape())})},
+                {0.0f, 0.5f}),
+         RI_INFINITY});
+  }
+
+  {
+    // Three feathers side by side in one payload.
+    const Cubic3 left = {glm::vec3(-2, 0, 0), glm::vec3(-2, 0, 1), glm::vec3(-2, 0, 2),
+                         glm::vec3(-2, 0, 3)};
+    const Cubic3 middle = {glm::vec3(0, 0, 0), glm::vec3(0, 0, 1.5f), glm::vec3(0.5f, 0.5f, 2.5f),
+                           glm::vec3(1, 1, 3)};
+    const Cubic3 right = {glm::vec3(2, 0, 0), glm::vec3(2, 0, 0.5f), glm::vec3(2, 0, 1),
+                          glm::vec3(2, 0, 1.5f)};
+    VaneShape small;
+    small.count = 3;
+    small.t = {0.3f, 0.6f, 1.0f};
+    small.length = {0.3f, 0.25f, 0.05f};
+    small.angle = {60.0f, 45.0f, 20.0f};
+    small.curl = {20.0f, 15.0f, 5.0f};
+    small.lift = {2.0f, 1.0f, 0.0f};
+    cases.push_back(
+        {"several",
+         set_of({feather_of(101, 6.0f, glm::vec3(0.9f, 0.85f, 0.8f), default_shape(),
+                            {pose_of(left, kUp, default_shape())}),
+                 feather_of(102, 6.0f, glm::vec3(0.5f, 0.25f, 0.1f), default_shape(),
+                            {pose_of(middle, kUp, default_shape())}),
+                 feather_of(103, 10.0f, glm::vec3(0.1f, 0.1f, 0.1f), small,
+                            {pose_of(right, kUp, small)})}),
+         RI_INFINITY});
+  }
+
+  // Barbs that face the camera: no N.
+  cases.push_back({"camera_facing", set_of({straight_feather()}, {0.0f}, false), RI_INFINITY});
+
+  return cases;
+}
+
+const std::vector<Case>& cases() {
+  static const std::vector<Case> all = make_cases();
+  return all;
+}
+
+const Case& find_case(const std::string& name) {
+  for (const Case& c : cases())
+    if (name == c.name) return c;
+  std::abort();
+}
+
+std::vector<std::string> case_names() {
+  std::vector<std::string> names;
+  for (const Case& c : cases()) names.push_back(c.name);
+  return names;
+}
+
+class DsoGolden : public ::testing::TestWithParam<std::string> {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(dso().is_open()) << dso().error();
+    ASSERT_EQ(validate(find_case(GetParam()).set), "");
+  }
+  const Case& the_case() const { return find_case(GetParam()); }
+};
+
+TEST_P(DsoGolden, PayloadMatchesGolden) {
+  const std::string payload = encode_payload(the_case().set);
+  check_golden(golden_path(the_case().name, ".payload"), payload + "\n", payload_rows);
+}
+
+TEST_P(DsoGolden, RibMatchesGolden) {
+  const dsotest::Emission e = dsotest::render(encode_payload(the_case().set), the_case().detail);
+  EXPECT_TRUE(e.errors.empty()) << e.errors.front();
+  check_golden(golden_path(the_case().name, ".rib"), e.rib,
+               [](const std::string& t) { return rib_rows(t); });
+}
+
+// The stored payload, as a RIB written before any change would carry it,
+// still decodes and still renders the golden RIB.
+TEST_P(DsoGolden, StoredPayloadRendersGolden) {
+  if (update_requested()) GTEST_SKIP() << "golden files are being rewritten";
+  std::string stored, rib;
+  ASSERT_TRUE(read_file(golden_path(the_case().name, ".payload"), stored));
+  ASSERT_TRUE(read_file(golden_path(the_case().name, ".rib"), rib));
+  const DecodeResult r = decode_payload(stored);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(encode_payload(r.set) + "\n", stored) << "the codec does not round-trip the payload";
+  const dsotest::Emission e = dsotest::render(stored, the_case().detail);
+  EXPECT_TRUE(e.rib == rib) << unified_diff(rib_rows(rib), rib_rows(e.rib),
+                                            golden_path(the_case().name, ".rib"), "actual");
+}
+
+// What a reader of the goldens checks by eye, asserted: one attribute block
+// with the Bezier basis; single-segment cubic curves with P, width, Cs (and N
+// for ribbons) sized per storage class; motion blocks holding one request per
+// shutter time with identical counts; every barb's root on the rachis.
+TEST_P(DsoGolden, RibHasTheExpectedStructure) {
+  const Case& c = the_case();
+  const dsotest::Emission e = dsotest::render(encode_payload(c.set), c.detail);
+  EXPECT_TRUE(e.errors.empty());
+  EXPECT_EQ(e.open_blocks, 0);
+  EXPECT_EQ(e.rib.rfind("AttributeBegin\n  Basis \"bezier\" 3 \"bezier\" 3\n", 0), 0u) << e.rib;
+  ASSERT_GE(e.rib.size(), 13u);
+  EXPECT_EQ(e.rib.substr(e.rib.size() - 13), "AttributeEnd\n");
+
+  const std::size_t samples = c.set.times.size();
+  const bool motion = samples > 1;
+  ASSERT_EQ(e.curves.size(), 2 * samples) << "a rachis request and a barb request per sample";
+  EXPECT_EQ(std::count(e.rib.begin(), e.rib.end(), '\n'),
+            std::ptrdiff_t(3 + 2 * samples + (motion ? 4 : 0)))
+      << "one line per request";
+  for (std::size_t k = 0; k < e.curves.size(); ++k) {
+    const feathers::ri::CapturedCurves& cc = e.curves[k];
+    const bool rachis = k < samples;
+    const std::size_t n = cc.nvertices.size();
+    SCOPED_TRACE(std::string(rachis ? "rachis" : "barbs") + " request " + std::to_string(k));
+    EXPECT_EQ(cc.type, "cubic");
+    EXPECT_EQ(cc.wrap, "nonperiodic");
+    EXPECT_TRUE(std::all_of(cc.nvertices.begin(), cc.nvertices.end(), [](int v) { return v == 4; }));
+    const auto* P = cc.find("P");
+    const auto* width = cc.find("width");
+    const auto* Cs = cc.find("Cs");
+    const auto* N = cc.find("N");
+    ASSERT_TRUE(P && width && Cs);
+    EXPECT_EQ(P->values.size(), 12 * n);
+    EXPECT_EQ(width->values.size(), 2 * n);
+    EXPECT_EQ(Cs->values.size(), 3 * n);
+    EXPECT_EQ(Cs->decl.cls, feathers::ri::StorageClass::kUniform);
+    if (!rachis && c.set.ribbons) {
+      ASSERT_TRUE(N);
+      EXPECT_EQ(N->decl.cls, feathers::ri::StorageClass::kVarying);
+      EXPECT_EQ(N->values.size(), 6 * n);
+    } else {
+      EXPECT_EQ(N, nullptr);
+    }
+    if (motion) {
+      EXPECT_EQ(cc.motion_times, c.set.times);
+      EXPECT_EQ(cc.motion_sample, int(k % samples));
+      EXPECT_EQ(cc.nvertices, e.curves[k - k % samples].nvertices);
+    } else {
+      EXPECT_EQ(cc.motion_sample, -1);
+    }
+    if (rachis) {
+      EXPECT_EQ(n, c.set.feathers.size());
+    }
+  }
+
+  // At full detail every side has its full count.
+  std::size_t full = 0;
+  for (const Feather& f : c.set.feathers) full += std::size_t(full_barb_count(f, 0) + full_barb_count(f, 1));
+  const std::size_t barbs = e.curves[samples].nvertices.size();
+  if (c.detail >= Lod::kInfinity || std::string(c.name) == "high_detail") {
+    EXPECT_EQ(barbs, full);
+  } else {
+    EXPECT_LT(barbs, full);
+    EXPECT_GE(barbs, 2 * c.set.feathers.size() * std::size_t(Lod::kMinBarbs));
+  }
+
+  // Barb roots lie on their feather's rachis (within float rounding), the
+  // feathers' barbs in payload order.
+  ASSERT_TRUE(c.set.feathers.size() == 1 || barbs == full);
+  for (std::size_t s = 0; s < samples; ++s) {
+    const auto& values = e.curves[samples + s].find("P")->values;
+    std::size_t next = 0;
+    for (const Feather& f : c.set.feathers) {
+      const Cubic3& rachis = f.poses[s].rachis;
+      const std::size_t count = c.set.feathers.size() == 1
+                                    ? barbs
+                                    : std::size_t(full_barb_count(f, 0) + full_barb_count(f, 1));
+      for (std::size_t b = next; b < next + count; ++b) {
+        const glm::vec3 root(values[12 * b], values[12 * b + 1], values[12 * b + 2]);
+        float best = 1e30f;
+        for (int i = 0; i <= 1000; ++i)
+          best = std::min(best, glm::length(bezier_eval(rachis, float(i) / 1000.0f) - root));
+        EXPECT_LT(best, 0.01f) << "barb " << b << " of sample " << s << " is off its rachis";
+      }
+      next += count;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, DsoGolden, ::testing::ValuesIn(case_names()),
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
+
+// The differ itself: a failing golden comparison must point at the change.
+std::vector<std::string> numbers(int n) {
+  std::vector<std::string> v;
+  for (int i = 1; i <= n; ++i) v.push_back(std::to_string(i));
+  return v;
+}
+
+TEST(UnifiedDiff, ShowsOnlyTheChangedRowsWithContext) {
+  const std::vector<std::string> a = numbers(20);
+  std::vector<std::string> b = a;
+  b[4] = "five";
+  b.push_back("21");
+  EXPECT_EQ(unified_diff(a, a, "a", "b"), "");
+  EXPECT_EQ(unified_diff(a, b, "a", "b"),
+            "--- a\n+++ b\n"
+            "@@ -2,7 +2,7 @@\n 2\n 3\n 4\n-5\n+five\n 6\n 7\n 8\n"
+            "@@ -18,3 +18,4 @@\n 18\n 19\n 20\n+21\n");
+}
+
+TEST(UnifiedDiff, MergesChangesWithSharedContext) {
+  const std::vector<std::string> a = numbers(10);
+  std::vector<std::string> b = a;
+  b.erase(b.begin() + 2);  // "3"
+  b.insert(b.begin() + 7, "x");
+  EXPECT_EQ(unified_diff(a, b, "a", "b"),
+            "--- a\n+++ b\n"
+            "@@ -1,10 +1,10 @@\n 1\n 2\n-3\n 4\n 5\n 6\n 7\n 8\n+x\n 9\n 10\n");
+}
+
+TEST(UnifiedDiff, RibRowsWrapArrays) {
+  const std::vector<std::string> rows =
+      rib_rows("AttributeBegin\n  Curves \"cubic\" [4 4] \"nonperiodic\" \"P\" [1 2 3 4 5]\n", 2);
+  const std::vector<std::string> expected = {"AttributeBegin", "  Curves \"cubic\"", "      [4 4]",
+                                             "      \"nonperiodic\" \"P\"", "      [1 2",
+                                             "      3 4", "      5]"};
+  EXPECT_EQ(rows, expected);
+}
+
+}  // namespace
