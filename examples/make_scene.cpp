@@ -72,9 +72,11 @@ std::string scene() {
   rib.header();
   rib.comment(
       "A fan of feathers on a round body. Each feather is a Procedural \"DynamicLoad\"\n"
-      "call to feather_detail: put the folder holding feather_detail.so on the\n"
-      "renderer's procedural search path (or edit the searchpath option below).");
-  const char* searchpath[] = {"@"};
+      "call to feather_detail. The search path below finds feather_detail.so in the\n"
+      "build tree when the renderer runs from the top of the source tree (a relative\n"
+      "path is taken from the renderer's working directory); elsewhere, put the folder\n"
+      "holding it (e.g. <prefix>/lib/feathers) in front of the \"@\".");
+  const char* searchpath[] = {"build/dso:@"};
   rib.request("Option").str("searchpath").str("string procedural").strings(searchpath, 1);
   const char* display[] = {"rgba"};
   rib.request("Display").str("scene.tif").str("tiff").str(display[0]);
