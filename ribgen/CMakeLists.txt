@@ -1,8 +1,12 @@
 # feathers_ribgen: the generator's library (RIB reading, baking, safe output)
 # with thin command-line fronts.
-add_library(feathers_ribgen STATIC rib_reader.cpp bake.cpp output_file.cpp)
+add_library(feathers_ribgen STATIC
+  rib_reader.cpp bake.cpp output_file.cpp
+  mesh.cpp cache.cpp texture_map.cpp groom.cpp placement.cpp)
 add_library(feathers::ribgen ALIAS feathers_ribgen)
-target_link_libraries(feathers_ribgen PUBLIC feathers_core feathers_ri PRIVATE feathers_warnings)
+target_link_libraries(feathers_ribgen PUBLIC feathers_core feathers_ri
+  PRIVATE feathers_warnings OpenEXR::OpenEXR nlohmann_json::nlohmann_json nanoflann::nanoflann
+          Threads::Threads)
 set_target_properties(feathers_ribgen PROPERTIES EXPORT_NAME ribgen)
 
 add_executable(feather-bake feather_bake_main.cpp)

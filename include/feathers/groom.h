@@ -1,0 +1,136 @@
+// The groom: a JSON file naming the animation cache, the frames, the camera
+// and lights, and one or more feather systems. docs/groom.md lists every
+// key, its type and its default. Paths are relative to the groom file.
+#pragma once
+
+#include "feathers/input_error.h"
+#include "feathers/texture_map.h"
+#include "feathers/vane.h"
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace feathers {
+FEATHERS_NAMESPACE_BEGIN
+
+/// A per-feather value: a constant, or one channel of a map at the
+/// follicle's UV, times scale plus offset.
+struct Attribute {
+  float constant = 0.0f;
+  std::shared_ptr<const TextureMap> map;
+  int channel = 0;  ///< 0..3: r, g, b, a
+  float scale = 1.0f;
+  float offset = 0.0f;
+
+  float at(const glm::vec2& uv) const {
+    return map ? map->sample(uv)[channel] * scale + offset : constant;
+  }
+  bool is_map() const { return map != nullptr; }
+};
+
+/// A per-feather colour: a constant, or a map's RGB at the UV times scale.
+struct ColorAttribute {
+  glm::vec3 constant{1.0f};
+  std::shared_ptr<const TextureMap> map;
+  float scale = 1.0f;
+
+  glm::vec3 at(const glm::vec2& uv) const {
+    return map ? glm::vec3(map->sample(uv)) * scale : constant;
+  }
+  bool is_map() const { return map != nullptr; }
+};
+
+struct FeatherSystem {
+  std::string name;
+  std::uint64_t seed = 1;
+
+  /// Where feathers grow: texels whose red channel is >= 0.5; nullptr: everywhere.
+  std::shared_ptr<const TextureMap> region;
+  /// Multiplies the follicle density, in [0, 1]: 0 grows nothing there.
+  Attribute density{1.0f};
+  /// Distance between neighbouring follicles as a fraction of the rachis
+  /// length there (where density is 1): spacing = spacing_factor * length / sqrt(density).
+  float spacing_factor = 0.5f;
+  /// Explicit follicles (UV pairs), placed in addition to the sampled ones.
+  std::vector<glm::vec2> follicles;
+  /// Refuse a groom that would place more follicles than this.
+  int max_follicles = 2000000;
+
+  // Grooming, in degrees and scene units.
+  Attribute length{1.0f};       ///< rachis length: the feather-size map
+  Attribute inclination{20.0f}; ///< angle of the rachis above the skin's tangent plane
+  Attribute polar{0.0f};        ///< direction about the normal, from the skin's +u tangent
+  Attribute roll{0.0f};         ///< twist of the vane about the rachis
+  Attribute curvature{10.0f};   ///< bend of the rachis toward the skin over its length
+  Attribute stiffness{0.5f};    ///< for dynamics, in [0, 1]
+
+  // Barbs; widths are fractions of the rachis length.
+  Attribute barbs{60.0f};  ///< barbs per side at full detail
+  Attribute barb_width_root{0.004f};
+  Attribute barb_width_tip{0.0015f};
+  Attribute rachis_width_root{0.02f};
+  Attribute rachis_width_tip{0.005f};
+  ColorAttribute color;
+  VaneShape vane;
+  bool ribbons = true;  ///< barbs lie in the vane (payload flag)
+  float lod = 1.0f;     ///< payload lod: barbs per side per pixel of rachis length
+
+  std::string pattern;  ///< pattern reference, kept for the pattern stage
+};
+
+struct Light {
+  std::string type = "distant";  ///< "distant", "point" or "ambient"
+  glm::vec3 from{0.0f, 10.0f, -10.0f};
+  glm::vec3 to{0.0f};
+  glm::vec3 color{1.0f};
+  float intensity = 1.0f;
+};
+
+struct Groom {
+  std::string path;  ///< of the groom file itself
+  std::string folder;  ///< its folder, which relative paths start from
+
+  // The cache: an OBJ sequence, or a rest OBJ and a PC2 file (paths resolved).
+  std::string obj_sequence;
+  std::string rest_obj;
+  std::string pc2;
+  int rest_frame = 1;
+  std::string frames;  ///< default frame range ("1-24"); empty: the cache's range
+
+  // The scene header, unless `header` names a RIB file included as is.
+  std::string header;
+  int width = 640, height = 480;
+  float pixel_aspect = 1.0f;
+  int pixel_samples = 4;
+  float shading_rate = 1.0f;
+  std::string display = "NAME.####.tif";  ///< NAME and #### are replaced
+  glm::vec3 camera_position{0.0f, 0.0f, -10.0f};
+  glm::vec3 camera_look_at{0.0f};
+  glm::vec3 camera_up{0.0f, 1.0f, 0.0f};
+  float fov = 35.0f;
+  std::vector<Light> lights;
+  bool skin = true;                    ///< write the skin as PointsPolygons
+  glm::vec3 skin_color{0.3f, 0.25f, 0.2f};
+  std::string skin_surface = "matte";
+  std::string feather_surface = "plastic";
+
+  // Output.
+  std::string name = "feathers";  ///< NAME of NAME.####.rib
+  int group_size = 200;           ///< feathers per DelayedReadArchive
+  int feathers_per_procedural = 1;
+
+  std::vector<FeatherSystem> systems;
+};
+
+/// Reads and checks a groom. Throws InputError naming the file and the key
+/// ("bird.groom.json: systems[0].inclination: expected a number or a map")
+/// for unknown keys, wrong types, out-of-range values and unreadable maps.
+Groom read_groom(const std::string& path);
+
+FEATHERS_NAMESPACE_END
+}  // namespace feathers

@@ -1,0 +1,1 @@
+// Filled in by the implementation of the header of the same name.
