@@ -1,1 +1,242 @@
-// Filled in by the implementation of the header of the same name.
+#include "feathers/texture_map.h"
+
+#include <Iex.h>
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
+#include <ImfRgbaFile.h>
+#include <ImfStdIO.h>
+#include <ImfVersion.h>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <utility>
+
+namespace feathers {
+FEATHERS_NAMESPACE_BEGIN
+
+namespace {
+
+/// The most texels a map may have (4 GiB of float RGBA).
+constexpr std::int64_t kMaxTexels = std::int64_t(1) << 28;
+
+[[noreturn]] void refuse(const std::string& path, const std::string& what) {
+  throw InputError(path + ": " + what);
+}
+
+std::int64_t box_width(const Imath::Box2i& b) {
+  return std::int64_t(b.max.x) - b.min.x + 1;
+}
+std::int64_t box_height(const Imath::Box2i& b) {
+  return std::int64_t(b.max.y) - b.min.y + 1;
+}
+
+void check_window(const std::string& path, const Imath::Box2i& b, const char* which) {
+  const std::int64_t w = box_width(b), h = box_height(b);
+  if (w < 1 || h < 1) refuse(path, std::string("empty ") + which + " window");
+  if (w > kMaxTexels || h > kMaxTexels || w * h > kMaxTexels)
+    refuse(path, std::string(which) + " window of " + std::to_string(w) + " x " +
+                     std::to_string(h) + " texels is larger than the limit of 2^28 texels");
+}
+
+/// Reads the first header only, so that an absurd image size is refused
+/// before the library allocates tables and line buffers for it.
+void check_header(const std::string& path) {
+  char start[8];
+  {
+    std::ifstream in(path, std::ios::binary);
+    if (!in.read(start, sizeof start)) return;  // InputFile reports it
+  }
+  if (!Imf::isImfMagic(start)) return;
+  const int version = int(
+      std::uint32_t(std::uint8_t(start[4])) | std::uint32_t(std::uint8_t(start[5])) << 8 |
+      std::uint32_t(std::uint8_t(start[6])) << 16 | std::uint32_t(std::uint8_t(start[7])) << 24);
+  if (Imf::getVersion(version) != Imf::EXR_VERSION || !Imf::supportsFlags(Imf::getFlags(version)))
+    return;
+  Imf::StdIFStream is(path.c_str());
+  is.seekg(8);
+  Imf::Header header;
+  int v = version;
+  header.readFrom(is, v);
+  check_window(path, header.displayWindow(), "display");
+  check_window(path, header.dataWindow(), "data");
+}
+
+/// Fsyncs a file that has just been written.
+bool flush_to_disk(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool ok = ::fsync(fd) == 0;
+  return ::close(fd) == 0 && ok;
+}
+
+}  // namespace
+
+TextureMap::TextureMap(int width, int height, std::vector<glm::vec4> texels, std::string name)
+    : width_(width), height_(height), texels_(std::move(texels)), name_(std::move(name)) {
+  if (width < 1 || height < 1 || std::int64_t(width) * height > kMaxTexels)
+    throw std::invalid_argument("TextureMap " + name_ + ": bad size " + std::to_string(width) +
+                                " x " + std::to_string(height));
+  if (texels_.size() != std::size_t(width) * std::size_t(height))
+    throw std::invalid_argument("TextureMap " + name_ + ": " + std::to_string(texels_.size()) +
+                                " texels for " + std::to_string(width) + " x " +
+                                std::to_string(height));
+}
+
+TextureMap TextureMap::load(const std::string& path) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(status)) refuse(path, "no such file");
+  if (std::filesystem::is_directory(status)) refuse(path, "is a folder, not an OpenEXR image");
+
+  try {
+    check_header(path);
+    Imf::InputFile file(path.c_str());
+    const Imf::Header& header = file.header();
+    const Imath::Box2i display = header.displayWindow();
+    const Imath::Box2i data = header.dataWindow();
+    check_window(path, display, "display");
+    check_window(path, data, "data");
+
+    // Which file channel feeds R, G, B and A; the rest take their fill value.
+    const Imf::ChannelList& channels = header.channels();
+    std::vector<std::string> names;
+    for (auto it = channels.begin(); it != channels.end(); ++it) names.emplace_back(it.name());
+    if (names.empty()) refuse(path, "the image has no channels");
+    auto has = [&](const char* n) { return channels.findChannel(n) != nullptr; };
+    std::array<std::string, 4> source;  // empty: not in the file
+    if (names.size() == 1) {
+      source[0] = source[1] = source[2] = names[0];
+    } else if (!has("R") && !has("G") && !has("B") && has("Y")) {
+      source[0] = source[1] = source[2] = "Y";
+      if (has("A")) source[3] = "A";
+    } else {
+      const char* rgba[4] = {"R", "G", "B", "A"};
+      for (int c = 0; c < 4; ++c)
+        if (has(rgba[c])) source[std::size_t(c)] = rgba[c];
+    }
+    if (source[0].empty() && source[1].empty() && source[2].empty() && source[3].empty())
+      refuse(path, "no R, G, B, A or Y channel");
+    std::vector<std::string> read;  // distinct channels to read
+    std::array<int, 4> slot{-1, -1, -1, -1};
+    for (std::size_t c = 0; c < 4; ++c) {
+      if (source[c].empty()) continue;
+      auto it = std::find(read.begin(), read.end(), source[c]);
+      if (it == read.end()) it = read.insert(read.end(), source[c]);
+      slot[c] = int(it - read.begin());
+      const Imf::Channel* ch = channels.findChannel(source[c]);
+      if (ch->xSampling != 1 || ch->ySampling != 1)
+        refuse(path, "channel " + source[c] + " is subsampled, which maps do not support");
+    }
+
+    // Texels outside the data window are black: zero in the channels the
+    // file has, the fill value (alpha 1) in those it lacks.
+    const glm::vec4 fill(0.0f, 0.0f, 0.0f, slot[3] < 0 ? 1.0f : 0.0f);
+    const int width = int(box_width(display)), height = int(box_height(display));
+    std::vector<glm::vec4> texels(std::size_t(width) * std::size_t(height), fill);
+
+    const int y_lo = std::max(data.min.y, display.min.y);
+    const int y_hi = std::min(data.max.y, display.max.y);
+    const int x_lo = std::max(data.min.x, display.min.x);
+    const int x_hi = std::min(data.max.x, display.max.x);
+    if (y_lo <= y_hi && x_lo <= x_hi) {
+      const std::int64_t data_w = box_width(data);
+      const int rows =
+          int(std::max<std::int64_t>(1, std::min<std::int64_t>(256, (1 << 22) / data_w)));
+      std::vector<std::vector<float>> buffers(read.size(),
+                                              std::vector<float>(std::size_t(data_w) * rows));
+      const glm::vec4 base(0.0f, 0.0f, 0.0f, 1.0f);
+      for (int y0 = y_lo; y0 <= y_hi; y0 += rows) {
+        const int y1 = int(std::min<std::int64_t>(std::int64_t(y0) + rows - 1, y_hi));
+        Imf::FrameBuffer fb;
+        for (std::size_t k = 0; k < read.size(); ++k)
+          fb.insert(read[k], Imf::Slice::Make(Imf::FLOAT, buffers[k].data(),
+                                              Imath::V2i(data.min.x, y0), data_w, rows,
+                                              sizeof(float), sizeof(float) * std::size_t(data_w)));
+        file.setFrameBuffer(fb);
+        file.readPixels(y0, y1);
+        for (int y = y0; y <= y1; ++y) {
+          const std::size_t row = std::size_t(y - display.min.y) * std::size_t(width);
+          const std::size_t src_row = std::size_t(y - y0) * std::size_t(data_w);
+          for (int x = x_lo; x <= x_hi; ++x) {
+            const std::size_t src = src_row + std::size_t(x - data.min.x);
+            glm::vec4 t = base;
+            for (int c = 0; c < 4; ++c) {
+              if (slot[std::size_t(c)] < 0) continue;
+              const float v = buffers[std::size_t(slot[std::size_t(c)])][src];
+              if (!std::isfinite(v))
+                refuse(path, "texel (" + std::to_string(x) + ", " + std::to_string(y) +
+                                 ") of channel " + source[std::size_t(c)] + " is not finite");
+              t[c] = v;
+            }
+            texels[row + std::size_t(x - display.min.x)] = t;
+          }
+        }
+      }
+    }
+    return TextureMap(width, height, std::move(texels), path);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {  // Iex::BaseExc is a std::exception
+    refuse(path, std::string("cannot read OpenEXR image: ") + e.what());
+  } catch (...) {
+    refuse(path, "cannot read OpenEXR image: unknown error");
+  }
+}
+
+glm::vec4 TextureMap::sample(const glm::vec2& uv) const {
+  // Continuous texel coordinates with texel centres on integers, clamped to
+  // the outermost centres (clamp to edge); fmin/fmax also turn NaN into an edge.
+  const float fx = std::fmax(0.0f, std::fmin(uv.x * float(width_) - 0.5f, float(width_ - 1)));
+  const float fy =
+      std::fmax(0.0f, std::fmin((1.0f - uv.y) * float(height_) - 0.5f, float(height_ - 1)));
+  const int x0 = int(fx), y0 = int(fy);
+  const int x1 = std::min(x0 + 1, width_ - 1), y1 = std::min(y0 + 1, height_ - 1);
+  const float ax = fx - float(x0), ay = fy - float(y0);
+  auto at = [&](int x, int y) {
+    return texels_[std::size_t(y) * std::size_t(width_) + std::size_t(x)];
+  };
+  const glm::vec4 top = at(x0, y0) * (1.0f - ax) + at(x1, y0) * ax;
+  const glm::vec4 bottom = at(x0, y1) * (1.0f - ax) + at(x1, y1) * ax;
+  return top * (1.0f - ay) + bottom * ay;
+}
+
+void TextureMap::save(const std::string& path) const {
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  try {
+    std::vector<Imf::Rgba> pixels(texels_.size());
+    for (std::size_t i = 0; i < texels_.size(); ++i)
+      pixels[i] = Imf::Rgba(texels_[i].r, texels_[i].g, texels_[i].b, texels_[i].a);
+    {
+      Imf::RgbaOutputFile out(tmp.c_str(), Imf::Header(width_, height_), Imf::WRITE_RGBA);
+      out.setFrameBuffer(pixels.data(), 1, std::size_t(width_));
+      out.writePixels(height_);
+    }
+  } catch (const std::exception& e) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error(path + ": cannot write OpenEXR image: " + e.what());
+  }
+  if (!flush_to_disk(tmp)) {
+    const std::string why = std::strerror(errno);
+    std::remove(tmp.c_str());
+    throw std::runtime_error(path + ": cannot flush " + tmp + " to disk: " + why);
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    std::remove(tmp.c_str());
+    throw std::runtime_error(path + ": cannot rename " + tmp + " into place: " + why);
+  }
+}
+
+FEATHERS_NAMESPACE_END
+}  // namespace feathers

@@ -21,6 +21,10 @@ FEATHERS_NAMESPACE_BEGIN
 /// A per-feather value: a constant, or one channel of a map at the
 /// follicle's UV, times scale plus offset.
 struct Attribute {
+  Attribute() = default;
+  /// A constant attribute.
+  Attribute(float value) : constant(value) {}  // NOLINT: implicit on purpose
+
   float constant = 0.0f;
   std::shared_ptr<const TextureMap> map;
   int channel = 0;  ///< 0..3: r, g, b, a
