@@ -12,3 +12,9 @@ add_dependencies(bench_subdivide feather_detail)
 # bench_bezier: De Casteljau against the Bernstein form.
 add_executable(bench_bezier bench_bezier.cpp)
 target_link_libraries(bench_bezier PRIVATE feathers_core feathers_warnings benchmark::benchmark)
+
+# bench_ribgen: seconds and bytes per frame for the example creature and for
+# 10,000 feathers on a 100,000-triangle mesh.
+add_executable(bench_ribgen bench_ribgen.cpp)
+target_link_libraries(bench_ribgen PRIVATE feathers_ribgen feathers_warnings benchmark::benchmark)
+target_compile_definitions(bench_ribgen PRIVATE FEATHERS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -6,6 +6,7 @@
 #include "feathers/ri_stub.h"
 
 #include <algorithm>
+#include <array>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -143,8 +144,15 @@ class Baker {
         r.args[1].kind == RibValue::Kind::kStringArray && r.args[1].strings.size() >= 2 &&
         r.args[2].kind == RibValue::Kind::kNumberArray && r.args[2].numbers.size() == 6)
       return expand_procedural(r, file);
-    if (options_.inline_archives && (r.name == "ReadArchive" || r.name == "DelayedReadArchive"))
-      return inline_archive(r, file, depth, error);
+    if (options_.inline_archives && r.name == "ReadArchive" && !r.args.empty() &&
+        r.args[0].kind == RibValue::Kind::kString)
+      return inline_archive(r, r.args[0].text, nullptr, file, depth, error);
+    // Procedural "DelayedReadArchive" ["file"] [bound] (RISpec 3.2, 5.7).
+    if (options_.inline_archives && r.name == "Procedural" && r.args.size() == 3 &&
+        r.args[0].kind == RibValue::Kind::kString && r.args[0].text == "DelayedReadArchive" &&
+        r.args[1].kind == RibValue::Kind::kStringArray && !r.args[1].strings.empty() &&
+        r.args[2].kind == RibValue::Kind::kNumberArray && r.args[2].numbers.size() == 6)
+      return inline_archive(r, r.args[1].strings[0], &r.args[2].numbers, file, depth, error);
     copy(r);
     return true;
   }
@@ -166,16 +174,15 @@ class Baker {
     return {};
   }
 
-  bool inline_archive(const RibRequest& r, const std::string& file, int depth, std::string& error) {
-    std::string name;
-    if (r.name == "ReadArchive" && !r.args.empty() && r.args[0].kind == RibValue::Kind::kString)
-      name = r.args[0].text;
-    if (r.name == "DelayedReadArchive" && !r.args.empty() &&
-        r.args[0].kind == RibValue::Kind::kStringArray && !r.args[0].strings.empty())
-      name = r.args[0].strings[0];
+  /// Inlines a ReadArchive, or a DelayedReadArchive (bound given) inside an
+  /// attribute block, checking what it holds against its bound.
+  bool inline_archive(const RibRequest& r, const std::string& name,
+                      const std::vector<double>* bound, const std::string& file, int depth,
+                      std::string& error) {
+    const std::string what = bound ? "DelayedReadArchive" : "ReadArchive";
     const std::string path = find_archive(name, file);
     if (path.empty()) {
-      warn(file, r.line, r.name + " \"" + name + "\": archive not found, request copied as is");
+      warn(file, r.line, what + " \"" + name + "\": archive not found, request copied as is");
       copy(r);
       return true;
     }
@@ -186,11 +193,17 @@ class Baker {
       return false;
     }
     ++stats_.archives_inlined;
-    const bool delayed = r.name == "DelayedReadArchive";
-    rib_.comment(r.name + " \"" + name + "\"");
-    if (delayed) rib_.request("AttributeBegin");
-    if (!bake(path, depth + 1, error)) return false;
-    if (delayed) rib_.request("AttributeEnd");
+    if (bound) {
+      std::array<float, 6> b;
+      for (int i = 0; i < 6; ++i) b[std::size_t(i)] = float((*bound)[std::size_t(i)]);
+      enclosing_.push_back(b);
+    }
+    rib_.comment(what + " \"" + name + "\"");
+    if (bound) rib_.request("AttributeBegin");
+    const bool ok = bake(path, depth + 1, error);
+    if (bound) enclosing_.pop_back();
+    if (!ok) return false;
+    if (bound) rib_.request("AttributeEnd");
     return true;
   }
 
@@ -270,15 +283,21 @@ class Baker {
       warn(file, r.line, "\"" + name + "\" made a bad Ri call: " + e);
     float bound[6];
     for (int i = 0; i < 6; ++i) bound[i] = float(r.args[2].numbers[std::size_t(i)]);
-    std::size_t bad = 0;
+    std::size_t bad = 0, bad_archive = 0;
     for (const ri::CapturedCurves& c : capture.curves()) {
       stats_.curves += c.nvertices.size();
       bad += outside(c, bound);
+      for (const auto& b : enclosing_) bad_archive += outside(c, b.data());
     }
     if (bad) {
       stats_.outside_bound += bad;
       warn(file, r.line, "\"" + name + "\" emitted " + std::to_string(bad) +
                              " CVs outside the Procedural's bound");
+    }
+    if (bad_archive) {
+      stats_.outside_bound += bad_archive;
+      warn(file, r.line, "\"" + name + "\" emitted " + std::to_string(bad_archive) +
+                             " CVs outside the bound of the DelayedReadArchive holding it");
     }
     // Re-indent the captured RIB to the current nesting.
     rib_.finish();
@@ -303,6 +322,7 @@ class Baker {
   std::string procedural_path_;
   std::string archive_path_;
   std::map<std::string, std::unique_ptr<ri::ProceduralDso>> dsos_;
+  std::vector<std::array<float, 6>> enclosing_;  ///< bounds of the archives being inlined
 };
 
 }  // namespace

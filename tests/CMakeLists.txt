@@ -10,8 +10,9 @@ foreach(src ${FEATHERS_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${name} PRIVATE feathers_ri feathers_core feathers_warnings
-                        GTest::gtest GTest::gtest_main Threads::Threads ${CMAKE_DL_LIBS})
+  target_link_libraries(${name} PRIVATE feathers_ribgen feathers_ri feathers_core
+                        feathers_warnings GTest::gtest GTest::gtest_main Threads::Threads
+                        ${CMAKE_DL_LIBS})
   target_compile_definitions(${name} PRIVATE
     FEATHERS_DSO_PATH="$<TARGET_FILE:feather_detail>"
     FEATHERS_GOLDEN_DIR="${FEATHERS_GOLDEN_DIR}"
@@ -21,6 +22,9 @@ foreach(src ${FEATHERS_TEST_SOURCES})
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
                        PROPERTIES ENVIRONMENT "FEATHERS_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endforeach()
+target_link_libraries(test_placement PRIVATE feathers_ribgen)
+target_link_libraries(test_texture_map PRIVATE feathers_ribgen OpenEXR::OpenEXR)
+target_link_libraries(test_groom PRIVATE feathers_ribgen nlohmann_json::nlohmann_json)
 
 # The public C headers must be valid C.
 add_executable(test_c_headers test_c_headers.c)
@@ -50,4 +54,9 @@ add_test(NAME example_scene_up_to_date
 # cmake --install, then find_package(feathers) from a separate project.
 add_test(NAME install_and_find_package
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh ${PROJECT_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR})
+
+# Command-line behaviour of ribgen.
+add_test(NAME cli_ribgen
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/ribgen.sh ${PROJECT_BINARY_DIR}/bin
                  ${PROJECT_SOURCE_DIR})

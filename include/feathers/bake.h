@@ -37,7 +37,9 @@ struct BakeStats {
   std::size_t procedurals_failed = 0; ///< the DSO refused the payload
   std::size_t archives_inlined = 0;
   std::size_t curves = 0;
-  std::size_t outside_bound = 0;  ///< CVs the DSO emitted outside the RIB bound
+  /// CVs the DSO emitted outside the RIB bound of their Procedural, or of a
+  /// DelayedReadArchive holding it (counted once per bound they leave).
+  std::size_t outside_bound = 0;
   std::vector<std::string> warnings;  ///< "file:line: what"
 };
 

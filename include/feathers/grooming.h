@@ -1,0 +1,53 @@
+// Growing a feather at a follicle in one frame: the skin frame there, the
+// rachis from the grooming attributes, the control barbs along it.
+#pragma once
+
+#include "feathers/feather.h"
+#include "feathers/groom.h"
+#include "feathers/mesh.h"
+#include "feathers/placement.h"
+
+#include <vector>
+
+namespace feathers {
+FEATHERS_NAMESPACE_BEGIN
+
+/// The skin at a follicle: the surface point, the smooth normal
+/// (interpolated vertex normals), and the +u tangent of the UV
+/// parameterisation made perpendicular to that normal, so a feather keeps its
+/// direction on the skin as the skin stretches. bitangent = cross(normal, tangent).
+struct SkinFrame {
+  glm::vec3 position{0.0f};
+  glm::vec3 normal{0.0f, 1.0f, 0.0f};
+  glm::vec3 tangent{1.0f, 0.0f, 0.0f};
+  glm::vec3 bitangent{0.0f, 0.0f, 1.0f};
+};
+
+SkinFrame skin_frame(const Mesh& mesh, const std::vector<glm::vec3>& points,
+                     const std::vector<glm::vec3>& vertex_normals, const Follicle& f);
+
+/// The rachis in a skin frame: it leaves the skin in the direction `polar`
+/// degrees about the normal from the tangent (toward the bitangent), rising
+/// `inclination` degrees above the tangent plane, and bends toward the skin
+/// along a circular arc that turns by `curvature` degrees over its `length`.
+Cubic3 groom_rachis(const SkinFrame& skin, float length, float inclination, float polar,
+                    float curvature);
+
+/// The grooming attributes of a system at a UV, clamped to their documented
+/// ranges (maps can hold any value).
+struct GroomValues {
+  float length, inclination, polar, roll, curvature, stiffness;
+  float barbs, barb_width_root, barb_width_tip, rachis_width_root, rachis_width_tip;
+  glm::vec3 color;
+};
+GroomValues groom_values(const FeatherSystem& system, const glm::vec2& uv);
+
+/// The feather a system grows at a follicle (one pose, at the skin frame):
+/// rachis, control barbs of the system's vane shape rolled by `roll` about
+/// the rachis, widths scaled by the length, barb density from the barb count
+/// and the vane's arc length, colour from the colour map, skin normal for
+/// shading, and the follicle's id.
+Feather groom_feather(const FeatherSystem& system, const Follicle& f, const SkinFrame& skin);
+
+FEATHERS_NAMESPACE_END
+}  // namespace feathers

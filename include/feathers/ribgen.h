@@ -1,0 +1,87 @@
+// ribgen: from an animation cache and a groom to per-frame RIB that a
+// RenderMan renderer opens lazily.
+//
+// For each frame, NAME.####.rib holds the scene header (from the groom, or a
+// user header RIB included as is), the skin, and one
+// Procedural "DelayedReadArchive" per spatial group of feathers with the
+// group's bound. Each group's archive NAME.####.<system>_<group>.rib holds
+// one Procedural "DynamicLoad" ["feather_detail" "<payload>"] [bound] per
+// feather (or per small batch). Every bound is feathers::set_bound of what
+// it holds, so it contains everything the DSO will emit. Groups are fixed
+// on the rest frame (a median split of the follicles' rest positions), so a
+// group's feathers stay together as the skin moves.
+#pragma once
+
+#include "feathers/cache.h"
+#include "feathers/groom.h"
+#include "feathers/placement.h"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace feathers {
+FEATHERS_NAMESPACE_BEGIN
+
+struct RibgenOptions {
+  std::string out_dir = ".";
+  /// The DSO as written in RIB: a bare name resolved on the renderer's
+  /// procedural search path, or an absolute path.
+  std::string dso = "feather_detail";
+  /// When set, written as Option "searchpath" "string procedural" [...].
+  std::string procedural_searchpath;
+  /// Written as Option "searchpath" "string archive" [...] so that the
+  /// renderer finds the archives; empty: the absolute output folder.
+  std::string archive_searchpath;
+  /// Write only the archives and NAME.####.feathers.rib (the
+  /// DelayedReadArchive calls), for a studio scene that includes them.
+  bool archives_only = false;
+  /// Also write NAME.####.baked.rib: every procedural expanded through the
+  /// real feather_detail, as flat RIB.
+  bool bake = false;
+  /// Where feather_detail.so is searched for baking.
+  std::string bake_procedural_path;
+};
+
+struct FrameStats {
+  int frame = 0;
+  std::size_t feathers = 0;     ///< feathers written
+  std::size_t skipped = 0;      ///< feathers refused (e.g. zero length): not written
+  std::size_t procedurals = 0;  ///< Procedural "DynamicLoad" calls
+  std::size_t groups = 0;       ///< DelayedReadArchive calls
+  std::size_t bytes = 0;        ///< bytes written for the frame, all files
+  double seconds = 0.0;
+};
+
+class Generator {
+ public:
+  /// Opens the cache, places the follicles on the rest frame and groups
+  /// them. Throws InputError for bad input.
+  Generator(const Groom& groom, const RibgenOptions& options);
+  ~Generator();
+
+  /// Writes one frame's files. Thread-safe: frames may be written
+  /// concurrently, and the output does not depend on the order. Throws
+  /// InputError for a bad cache frame; files are renamed into place only
+  /// when complete.
+  FrameStats write_frame(int frame) const;
+
+  std::size_t follicles() const;
+  const AnimationCache& cache() const { return *cache_; }
+  const Groom& groom() const { return groom_; }
+  /// The name of a frame's main file.
+  std::string frame_file(int frame) const;
+
+ private:
+  struct System;
+  Groom groom_;
+  RibgenOptions options_;
+  std::unique_ptr<AnimationCache> cache_;
+  std::vector<System> systems_;
+};
+
+/// The folder of the running executable.
+std::string executable_folder();
+
+FEATHERS_NAMESPACE_END
+}  // namespace feathers

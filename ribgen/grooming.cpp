@@ -1,0 +1,122 @@
+#include "feathers/grooming.h"
+
+#include "feathers/frame.h"
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace feathers {
+FEATHERS_NAMESPACE_BEGIN
+
+namespace {
+
+constexpr float kRadians = 3.14159265358979323846f / 180.0f;
+
+float clampf(float v, float lo, float hi) {
+  return std::isfinite(v) ? std::min(std::max(v, lo), hi) : lo;
+}
+
+/// v rotated by angle (radians) about the unit axis (Rodrigues).
+glm::vec3 rotate(const glm::vec3& v, const glm::vec3& axis, float angle) {
+  const float c = std::cos(angle), s = std::sin(angle);
+  return v * c + glm::cross(axis, v) * s + axis * (glm::dot(axis, v) * (1.0f - c));
+}
+
+glm::vec3 normalized_or(const glm::vec3& v, const glm::vec3& fallback) {
+  const float l2 = glm::dot(v, v);
+  return l2 > 1e-30f ? v / std::sqrt(l2) : fallback;
+}
+
+}  // namespace
+
+SkinFrame skin_frame(const Mesh& mesh, const std::vector<glm::vec3>& points,
+                     const std::vector<glm::vec3>& normals, const Follicle& f) {
+  const glm::ivec3 tri = mesh.triangles[std::size_t(f.triangle)];
+  const glm::vec3& b = f.barycentric;
+  SkinFrame s;
+  s.position = b.x * points[std::size_t(tri.x)] + b.y * points[std::size_t(tri.y)] +
+               b.z * points[std::size_t(tri.z)];
+  const glm::vec3 face = glm::cross(points[std::size_t(tri.y)] - points[std::size_t(tri.x)],
+                                    points[std::size_t(tri.z)] - points[std::size_t(tri.x)]);
+  const glm::vec3 n = b.x * normals[std::size_t(tri.x)] + b.y * normals[std::size_t(tri.y)] +
+                      b.z * normals[std::size_t(tri.z)];
+  s.normal = normalized_or(n, normalized_or(face, glm::vec3(0, 1, 0)));
+  glm::vec3 t = triangle_u_tangent(mesh, points, f.triangle);
+  t -= glm::dot(t, s.normal) * s.normal;
+  s.tangent = normalized_or(t, any_perpendicular(s.normal));
+  s.bitangent = glm::cross(s.normal, s.tangent);
+  return s;
+}
+
+Cubic3 groom_rachis(const SkinFrame& skin, float length, float inclination, float polar,
+                    float curvature) {
+  const float p = polar * kRadians, inc = inclination * kRadians;
+  const glm::vec3 along = std::cos(p) * skin.tangent + std::sin(p) * skin.bitangent;
+  const glm::vec3 e1 = std::cos(inc) * along + std::sin(inc) * skin.normal;  // initial direction
+  // The arc bends in the plane of e1 and the normal, toward the skin.
+  glm::vec3 e2 = -skin.normal - glm::dot(-skin.normal, e1) * e1;
+  e2 = normalized_or(e2, -along);
+  const float theta = curvature * kRadians;
+  glm::vec3 end, d1;
+  float h;
+  if (std::fabs(theta) < 1e-4f) {
+    end = e1 * length;
+    d1 = e1;
+    h = length / 3.0f;
+  } else {
+    const float r = length / theta;  // signed: a negative curvature bends away from the skin
+    end = r * std::sin(theta) * e1 + r * (1.0f - std::cos(theta)) * e2;
+    d1 = std::cos(theta) * e1 + std::sin(theta) * e2;
+    h = (4.0f / 3.0f) * std::tan(theta / 4.0f) * r;  // the standard cubic arc approximation
+  }
+  const glm::vec3 p0 = skin.position;
+  return {p0, p0 + e1 * h, p0 + end - d1 * h, p0 + end};
+}
+
+GroomValues groom_values(const FeatherSystem& s, const glm::vec2& uv) {
+  GroomValues v;
+  v.length = clampf(s.length.at(uv), 0.0f, Limits::kMaxMagnitude);
+  v.inclination = clampf(s.inclination.at(uv), -90.0f, 90.0f);
+  v.polar = clampf(s.polar.at(uv), -1e6f, 1e6f);
+  v.roll = clampf(s.roll.at(uv), -1e6f, 1e6f);
+  v.curvature = clampf(s.curvature.at(uv), -360.0f, 360.0f);
+  v.stiffness = clampf(s.stiffness.at(uv), 0.0f, 1.0f);
+  v.barbs = clampf(s.barbs.at(uv), 0.0f, float(Limits::kMaxBarbsPerSide));
+  v.barb_width_root = clampf(s.barb_width_root.at(uv), 0.0f, 1e3f);
+  v.barb_width_tip = clampf(s.barb_width_tip.at(uv), 0.0f, 1e3f);
+  v.rachis_width_root = clampf(s.rachis_width_root.at(uv), 0.0f, 1e3f);
+  v.rachis_width_tip = clampf(s.rachis_width_tip.at(uv), 0.0f, 1e3f);
+  const glm::vec3 c = s.color.at(uv);
+  v.color = {clampf(c.r, 0.0f, 1e6f), clampf(c.g, 0.0f, 1e6f), clampf(c.b, 0.0f, 1e6f)};
+  return v;
+}
+
+Feather groom_feather(const FeatherSystem& system, const Follicle& fol, const SkinFrame& skin) {
+  const GroomValues v = groom_values(system, fol.uv);
+  Feather f;
+  f.id = fol.id;
+  f.color = v.color;
+  f.barb_width_root = v.barb_width_root * v.length;
+  f.barb_width_tip = v.barb_width_tip * v.length;
+  f.rachis_width_root = v.rachis_width_root * v.length;
+  f.rachis_width_tip = v.rachis_width_tip * v.length;
+  f.params[kLeft] = f.params[kRight] = vane_params(system.vane);
+  FeatherPose pose;
+  pose.rachis = groom_rachis(skin, v.length, v.inclination, v.polar, v.curvature);
+  // The vane is built with the skin normal rolled about the rachis; the
+  // payload carries the true skin normal for shading.
+  const glm::vec3 root_dir = bezier_unit_tangent(pose.rachis, 0.0f);
+  pose.skin_normal = rotate(skin.normal, root_dir, v.roll * kRadians);
+  build_vane(system.vane, pose);
+  pose.skin_normal = skin.normal;
+  const ControlParams& p = f.params[kLeft];
+  const float vane = bezier_arc_length(pose.rachis, p.t[0], p.t[p.count - 1]);
+  f.barb_density = vane > 0.0f ? v.barbs / vane : 0.0f;
+  f.poses.push_back(pose);
+  return f;
+}
+
+FEATHERS_NAMESPACE_END
+}  // namespace feathers

@@ -1,0 +1,343 @@
+#include "feathers/ribgen.h"
+
+#include "feathers/bake.h"
+#include "feathers/expand.h"
+#include "feathers/grooming.h"
+#include "feathers/output_file.h"
+#include "feathers/payload.h"
+#include "feathers/rib_writer.h"
+
+#include <glm/geometric.hpp>
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <climits>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <numeric>
+#include <sstream>
+
+namespace feathers {
+FEATHERS_NAMESPACE_BEGIN
+
+/// A feather system's follicles, split into spatial groups.
+struct Generator::System {
+  const FeatherSystem* groom = nullptr;
+  int index = 0;
+  std::vector<Follicle> follicles;
+  std::vector<std::vector<int>> groups;  ///< follicle indices
+};
+
+namespace {
+
+/// Splits idx at the median of its longest axis until each part has at most
+/// `size` follicles; parts come out in a fixed order.
+void split_groups(const std::vector<glm::vec3>& pos, std::vector<int> idx, int size,
+                  std::vector<std::vector<int>>& out) {
+  if (idx.empty()) return;
+  if (int(idx.size()) <= size) {
+    out.push_back(std::move(idx));
+    return;
+  }
+  Bounds b;
+  for (int i : idx) b.add(pos[std::size_t(i)]);
+  const glm::vec3 e = b.extent();
+  const int axis = e.x >= e.y && e.x >= e.z ? 0 : (e.y >= e.z ? 1 : 2);
+  const std::size_t mid = idx.size() / 2;
+  std::nth_element(idx.begin(), idx.begin() + std::ptrdiff_t(mid), idx.end(), [&](int a, int c) {
+    const float pa = pos[std::size_t(a)][axis], pc = pos[std::size_t(c)][axis];
+    return pa < pc || (pa == pc && a < c);
+  });
+  std::vector<int> lo(idx.begin(), idx.begin() + std::ptrdiff_t(mid));
+  std::vector<int> hi(idx.begin() + std::ptrdiff_t(mid), idx.end());
+  std::sort(lo.begin(), lo.end());
+  std::sort(hi.begin(), hi.end());
+  split_groups(pos, std::move(lo), size, out);
+  split_groups(pos, std::move(hi), size, out);
+}
+
+std::string pad4(int frame) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%04d", frame);
+  return buf;
+}
+
+std::string replace_all(std::string s, const std::string& from, const std::string& to) {
+  for (std::size_t p = s.find(from); p != std::string::npos; p = s.find(from, p + to.size()))
+    s.replace(p, from.size(), to);
+  return s;
+}
+
+std::string absolute(const std::string& path) {
+  if (!path.empty() && path[0] == '/') return path;
+  char buf[PATH_MAX];
+  if (!::getcwd(buf, sizeof buf)) return path;
+  std::string cwd = buf;
+  return path == "." || path.empty() ? cwd : cwd + "/" + path;
+}
+
+void write_bound(RibWriter& rib, const Bounds& b) {
+  const float v[6] = {b.lo.x, b.hi.x, b.lo.y, b.hi.y, b.lo.z, b.hi.z};
+  rib.floats(v, 6);
+}
+
+void write_vec(RibWriter& rib, const glm::vec3& v) {
+  const float a[3] = {v.x, v.y, v.z};
+  rib.floats(a, 3);
+}
+
+/// World-to-camera for RenderMan's left-handed camera space (x right, y up,
+/// z forward), as the row-vector matrix Transform takes.
+void write_camera(RibWriter& rib, const Groom& g) {
+  const glm::vec3 f = glm::normalize(g.camera_look_at - g.camera_position);
+  glm::vec3 r = glm::cross(g.camera_up, f);
+  r = glm::dot(r, r) > 1e-12f ? glm::normalize(r) : any_perpendicular(f);
+  const glm::vec3 u = glm::cross(f, r);
+  const glm::vec3& p = g.camera_position;
+  const float m[16] = {r.x, u.x, f.x, 0, r.y, u.y, f.y, 0, r.z, u.z, f.z, 0,
+                       -glm::dot(r, p), -glm::dot(u, p), -glm::dot(f, p), 1};
+  rib.request("Transform").floats(m, 16);
+}
+
+bool read_text(const std::string& path, std::string& out) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  out = ss.str();
+  return !in.bad();
+}
+
+}  // namespace
+
+std::string executable_folder() {
+  char buf[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) return ".";
+  const std::string p(buf, std::size_t(n));
+  const std::size_t slash = p.rfind('/');
+  return slash == std::string::npos ? std::string(".") : p.substr(0, slash);
+}
+
+Generator::Generator(const Groom& groom, const RibgenOptions& options)
+    : groom_(groom), options_(options) {
+  if (!groom_.obj_sequence.empty())
+    cache_ = AnimationCache::obj_sequence(groom_.obj_sequence, groom_.rest_frame);
+  else
+    cache_ = AnimationCache::pc2(groom_.rest_obj, groom_.pc2);
+  const Mesh& mesh = cache_->rest();
+  if (mesh.triangles.empty()) throw InputError(groom_.path + ": the cache's mesh has no faces");
+  // Follicles are placed on the rest frame's shape.
+  Mesh rest = mesh;
+  rest.points = cache_->positions(groom_.rest_frame);
+  for (std::size_t i = 0; i < groom_.systems.size(); ++i) {
+    System s;
+    s.groom = &groom_.systems[i];
+    s.index = int(i);
+    s.follicles = place_follicles(rest, *s.groom, int(i));
+    std::vector<glm::vec3> pos;
+    pos.reserve(s.follicles.size());
+    for (const Follicle& f : s.follicles) pos.push_back(follicle_position(rest, rest.points, f));
+    std::vector<int> idx(s.follicles.size());
+    std::iota(idx.begin(), idx.end(), 0);
+    split_groups(pos, std::move(idx), groom_.group_size, s.groups);
+    systems_.push_back(std::move(s));
+  }
+  if (options_.archive_searchpath.empty()) options_.archive_searchpath = absolute(options_.out_dir);
+}
+
+Generator::~Generator() = default;
+
+std::size_t Generator::follicles() const {
+  std::size_t n = 0;
+  for (const System& s : systems_) n += s.follicles.size();
+  return n;
+}
+
+std::string Generator::frame_file(int frame) const {
+  return options_.out_dir + "/" + groom_.name + "." + pad4(frame) + ".rib";
+}
+
+FrameStats Generator::write_frame(int frame) const {
+  const auto start = std::chrono::steady_clock::now();
+  FrameStats st;
+  st.frame = frame;
+  const Mesh& mesh = cache_->rest();
+  const std::vector<glm::vec3> points = cache_->positions(frame);
+  const std::vector<glm::vec3> normals = vertex_normals(mesh, points);
+  const std::string stem = groom_.name + "." + pad4(frame);
+  std::string error;
+
+  // The archives, one per group, and the calls that open them.
+  std::string calls;
+  RibWriter callw(calls);
+  std::string text;
+  for (const System& sys : systems_) {
+    const FeatherSystem& fs = *sys.groom;
+    for (std::size_t g = 0; g < sys.groups.size(); ++g) {
+      text.clear();
+      Bounds group_bound;
+      {
+        RibWriter rib(text);
+        rib.header();
+        rib.comment("feathers of system \"" + fs.name + "\", group " + std::to_string(g) +
+                    ", frame " + std::to_string(frame));
+        FeatherSet set;
+        set.ribbons = fs.ribbons;
+        set.lod = fs.lod;
+        auto flush = [&] {
+          if (set.feathers.empty()) return;
+          const Bounds b = set_bound(set);
+          group_bound.add(b);
+          const std::string payload = encode_payload(set);
+          const char* args[2] = {options_.dso.c_str(), payload.c_str()};
+          rib.request("Procedural").str("DynamicLoad").strings(args, 2);
+          write_bound(rib, b);
+          ++st.procedurals;
+          set.feathers.clear();
+        };
+        for (int fi : sys.groups[g]) {
+          const Follicle& fol = sys.follicles[std::size_t(fi)];
+          Feather f = groom_feather(fs, fol, skin_frame(mesh, points, normals, fol));
+          if (!validate(f, 1).empty()) {
+            ++st.skipped;
+            continue;
+          }
+          set.feathers.push_back(std::move(f));
+          ++st.feathers;
+          if (int(set.feathers.size()) >= groom_.feathers_per_procedural) flush();
+        }
+        flush();
+      }
+      if (group_bound.empty()) continue;
+      const std::string archive = stem + "." + std::to_string(sys.index) + "_" + std::to_string(g) + ".rib";
+      if (!write_file_atomically(options_.out_dir + "/" + archive, text, error))
+        throw InputError(error);
+      st.bytes += text.size();
+      // A studio scene that reads the calls sets no search path of ours: name
+      // the archive absolutely there.
+      const std::string where =
+          options_.archives_only ? absolute(options_.out_dir) + "/" + archive : archive;
+      const char* name[1] = {where.c_str()};
+      callw.request("Procedural").str("DelayedReadArchive").strings(name, 1);
+      write_bound(callw, group_bound);
+      ++st.groups;
+    }
+  }
+  callw.finish();
+
+  std::string out;
+  {
+    RibWriter rib(out);
+    rib.header();
+    rib.comment(groom_.name + " frame " + std::to_string(frame) + ": " +
+                std::to_string(st.feathers) + " feathers in " + std::to_string(st.groups) +
+                " groups");
+    if (options_.archives_only) {
+      rib.finish();
+      out += calls;
+    } else {
+      if (!options_.procedural_searchpath.empty()) {
+        const char* sp[1] = {options_.procedural_searchpath.c_str()};
+        rib.request("Option").str("searchpath").str("string procedural").strings(sp, 1);
+      }
+      const std::string archive_path = options_.archive_searchpath + ":&";
+      const char* ap[1] = {archive_path.c_str()};
+      rib.request("Option").str("searchpath").str("string archive").strings(ap, 1);
+      rib.request("FrameBegin").num(frame);
+      if (!groom_.header.empty()) {
+        std::string header;
+        if (!read_text(groom_.header, header))
+          throw InputError(groom_.path + ": header: cannot read " + groom_.header);
+        rib.finish();
+        out += header;
+        if (!out.empty() && out.back() != '\n') out.push_back('\n');
+      } else {
+        const std::string display =
+            replace_all(replace_all(groom_.display, "NAME", groom_.name), "####", pad4(frame));
+        rib.request("Display").str(display).str("tiff").str("rgba");
+        rib.request("Format").num(groom_.width).num(groom_.height).num(groom_.pixel_aspect);
+        rib.request("PixelSamples").num(float(groom_.pixel_samples)).num(float(groom_.pixel_samples));
+        rib.request("ShadingRate").num(groom_.shading_rate);
+        rib.request("Projection").str("perspective").str("fov").floats(&groom_.fov, 1);
+        write_camera(rib, groom_);
+        rib.request("WorldBegin");
+        int handle = 1;
+        for (const Light& l : groom_.lights) {
+          const std::string shader = l.type + "light";
+          rib.request("LightSource").str(shader).num(handle++).str("intensity").floats(&l.intensity, 1);
+          rib.str("lightcolor");
+          write_vec(rib, l.color);
+          if (l.type != "ambient") {
+            rib.str("from");
+            write_vec(rib, l.from);
+          }
+          if (l.type == "distant") {
+            rib.str("to");
+            write_vec(rib, l.to);
+          }
+        }
+      }
+      if (groom_.skin) {
+        rib.request("AttributeBegin");
+        rib.comment("the skin");
+        rib.request("Color");
+        write_vec(rib, groom_.skin_color);
+        rib.request("Surface").str(groom_.skin_surface);
+        std::vector<float> P, N, st_values;
+        for (const auto& p : points) P.insert(P.end(), {p.x, p.y, p.z});
+        for (const auto& n : normals) N.insert(N.end(), {n.x, n.y, n.z});
+        rib.request("PointsPolygons").ints(mesh.polygon_sizes.data(), mesh.polygon_sizes.size());
+        rib.ints(mesh.polygon_vertices.data(), mesh.polygon_vertices.size());
+        rib.str("P").floats(P.data(), P.size());
+        rib.str("varying normal N").floats(N.data(), N.size());
+        if (mesh.has_uvs() && mesh.polygon_uvs.size() == mesh.polygon_vertices.size()) {
+          // RenderMan's t runs down the texture: t = 1 - v.
+          for (int ui : mesh.polygon_uvs) {
+            const glm::vec2 uv = mesh.uvs[std::size_t(ui)];
+            st_values.insert(st_values.end(), {uv.x, 1.0f - uv.y});
+          }
+          rib.str("facevarying float[2] st").floats(st_values.data(), st_values.size());
+        }
+        rib.request("AttributeEnd");
+      }
+      rib.request("AttributeBegin");
+      rib.comment("the feathers");
+      rib.request("Surface").str(groom_.feather_surface);
+      rib.finish();
+      const std::string indent(std::size_t(rib.depth()) * 2, ' ');
+      std::istringstream lines(calls);
+      for (std::string line; std::getline(lines, line);) out += indent + line + "\n";
+      rib.request("AttributeEnd");
+      rib.request("WorldEnd");
+      rib.request("FrameEnd");
+    }
+  }
+  const std::string main_name = options_.archives_only ? stem + ".feathers.rib" : stem + ".rib";
+  const std::string main_path = options_.out_dir + "/" + main_name;
+  if (!write_file_atomically(main_path, out, error)) throw InputError(error);
+  st.bytes += out.size();
+
+  if (options_.bake && !options_.archives_only) {
+    BakeOptions bo;
+    bo.procedural_path = options_.bake_procedural_path;
+    bo.archive_path = options_.out_dir;
+    std::string baked;
+    BakeStats bs;
+    if (!bake_rib(main_path, bo, baked, bs, error)) throw InputError(error);
+    if (bs.procedurals_kept || bs.procedurals_failed || bs.outside_bound)
+      throw InputError(main_path + ": baking failed: " +
+                       (bs.warnings.empty() ? std::string("see messages") : bs.warnings.front()));
+    const std::string baked_path = options_.out_dir + "/" + stem + ".baked.rib";
+    if (!write_file_atomically(baked_path, baked, error)) throw InputError(error);
+    st.bytes += baked.size();
+  }
+  st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return st;
+}
+
+FEATHERS_NAMESPACE_END
+}  // namespace feathers

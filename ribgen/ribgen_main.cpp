@@ -1,0 +1,185 @@
+// ribgen: per-frame RIB from an animation cache and a groom.
+#include "feathers/frame_range.h"
+#include "feathers/groom.h"
+#include "feathers/procedural_host.h"
+#include "feathers/ribgen.h"
+#include "feathers/version.h"
+
+#include <CLI/CLI.hpp>
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <thread>
+
+namespace {
+
+using namespace feathers;
+
+std::string stats_json(const FrameStats& s) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "{\"frame\": %d, \"feathers\": %zu, \"skipped\": %zu, \"procedurals\": %zu, "
+                "\"groups\": %zu, \"bytes\": %zu, \"seconds\": %.6f}",
+                s.frame, s.feathers, s.skipped, s.procedurals, s.groups, s.bytes, s.seconds);
+  return buf;
+}
+
+std::string clock_text(double seconds) {
+  const long s = long(seconds + 0.5);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%ld:%02ld", s / 60, s % 60);
+  return buf;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "Writes per-frame RIB for a feathered creature: NAME.####.rib with the scene and one\n"
+      "DelayedReadArchive per group of feathers, each archive holding a Procedural\n"
+      "\"DynamicLoad\" call to feather_detail per feather. docs/groom.md describes the groom.",
+      "ribgen"};
+  std::string groom_path, frames_text, out_dir = ".", dso, procedural_searchpath,
+                                       archive_searchpath;
+  int threads = 0;
+  bool stats = false, bake = false, absolute_dso = false, archives_only = false, quiet = false;
+  app.add_option("groom", groom_path, "the groom (JSON)")->required()->check(CLI::ExistingFile);
+  app.add_option("-f,--frames", frames_text,
+                 "frames to write: 1-240, 1-240x2, 1,5,10-20 (default: the groom's frames)");
+  app.add_option("-o,--out", out_dir, "output folder (created when missing)");
+  app.add_option("-j,--threads", threads, "frames written at once (default: the cores there are)")
+      ->check(CLI::Range(0, 1024));
+  app.add_flag("--stats", stats,
+               "print one JSON object per frame on standard output (frame, feathers, skipped, "
+               "procedurals, groups, bytes, seconds)");
+  app.add_flag("--bake", bake,
+               "also write NAME.####.baked.rib: every procedural expanded through feather_detail");
+  app.add_option("--dso", dso, "the DSO as named in the RIB (default: feather_detail)");
+  app.add_flag("--absolute-dso", absolute_dso,
+               "name feather_detail by the absolute path of the one beside this program");
+  app.add_option("--procedural-searchpath", procedural_searchpath,
+                 "write Option \"searchpath\" \"string procedural\" with this value");
+  app.add_option("--archive-searchpath", archive_searchpath,
+                 "the archive search path written in each frame (default: the output folder, "
+                 "absolute)");
+  app.add_flag("--archives-only", archives_only,
+               "write only the archives and NAME.####.feathers.rib, for a scene that reads them");
+  app.add_flag("-q,--quiet", quiet, "no progress");
+  app.set_version_flag("--version", std::string("ribgen ") + FEATHERS_VERSION_STRING);
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    const Groom groom = read_groom(groom_path);
+    RibgenOptions options;
+    options.out_dir = out_dir;
+    options.procedural_searchpath = procedural_searchpath;
+    options.archive_searchpath = archive_searchpath;
+    options.archives_only = archives_only;
+    options.bake = bake;
+    const std::string here = executable_folder();
+    options.bake_procedural_path = here + "/../dso:" + here + "/../lib/feathers";
+    if (!dso.empty()) options.dso = dso;
+    if (absolute_dso) {
+      const std::string found = ri::find_procedural("feather_detail", options.bake_procedural_path);
+      if (found.empty()) throw InputError("--absolute-dso: feather_detail.so is not beside ribgen");
+      options.dso = std::filesystem::absolute(found).lexically_normal().string();
+    }
+    std::error_code ec;
+    std::filesystem::create_directories(out_dir, ec);
+    if (ec) throw InputError(out_dir + ": cannot create the output folder: " + ec.message());
+
+    Generator gen(groom, options);
+    std::string range = frames_text.empty() ? groom.frames : frames_text;
+    if (range.empty())
+      range = std::to_string(gen.cache().first_frame()) + "-" + std::to_string(gen.cache().last_frame());
+    const std::vector<int> frames = parse_frame_range(range);
+
+    const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+    const int workers = std::max(1, std::min(int(frames.size()), threads > 0 ? threads : int(cores)));
+    const bool tty = ::isatty(2);
+    if (!quiet)
+      std::fprintf(stderr, "ribgen: %s: %zu follicles, %zu frames, %d threads, into %s\n",
+                   groom_path.c_str(), gen.follicles(), frames.size(), workers, out_dir.c_str());
+
+    std::mutex mutex;
+    std::condition_variable ready;
+    std::map<std::size_t, FrameStats> done;
+    std::atomic<std::size_t> next{0};
+    std::atomic<bool> failed{false};
+    std::string error;
+    auto work = [&] {
+      while (!failed) {
+        const std::size_t i = next++;
+        if (i >= frames.size()) return;
+        try {
+          FrameStats s = gen.write_frame(frames[i]);
+          std::lock_guard<std::mutex> lock(mutex);
+          done[i] = s;
+        } catch (const std::exception& e) {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (!failed) error = e.what();
+          failed = true;
+        }
+        ready.notify_all();
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 0; t < workers; ++t) pool.emplace_back(work);
+
+    // Report in frame order, as frames complete.
+    const auto start = std::chrono::steady_clock::now();
+    std::size_t reported = 0, feathers = 0;
+    {
+      std::unique_lock<std::mutex> lock(mutex);
+      while (reported < frames.size() && !failed) {
+        ready.wait(lock, [&] { return failed || done.count(reported); });
+        while (done.count(reported)) {
+          const FrameStats s = done[reported];
+          done.erase(reported);
+          ++reported;
+          feathers += s.feathers;
+          if (stats) std::printf("%s\n", stats_json(s).c_str());
+          if (!quiet) {
+            const double elapsed =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            const double left = elapsed / double(reported) * double(frames.size() - reported);
+            if (tty) {
+              const int width = 30, filled = int(width * reported / frames.size());
+              std::fprintf(stderr, "\r[%s%s] %zu/%zu frames, %.0f feathers/s, %s left ",
+                           std::string(std::size_t(filled), '#').c_str(),
+                           std::string(std::size_t(width - filled), '.').c_str(), reported,
+                           frames.size(), elapsed > 0 ? double(feathers) / elapsed : 0.0,
+                           clock_text(left).c_str());
+            } else {
+              std::fprintf(stderr, "ribgen: frame %d: %zu feathers, %zu bytes, %.3f s (%zu/%zu)\n",
+                           s.frame, s.feathers, s.bytes, s.seconds, reported, frames.size());
+            }
+          }
+        }
+      }
+    }
+    for (auto& t : pool) t.join();
+    if (stats) std::fflush(stdout);
+    if (!quiet && tty) std::fprintf(stderr, "\n");
+    if (failed) {
+      std::fprintf(stderr, "ribgen: error: %s\n", error.c_str());
+      return 1;
+    }
+    if (!quiet)
+      std::fprintf(stderr, "ribgen: wrote %zu frames to %s (first: %s)\n", frames.size(),
+                   out_dir.c_str(), gen.frame_file(frames.front()).c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ribgen: error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# Command-line tests of ribgen: --help, --version, a tiny groom, --stats,
+# thread-count determinism, --bake, --archives-only, and bad input (a clear
+# message, a non-zero exit, no file under a final name).
+# usage: ribgen.sh BIN_DIR SOURCE_DIR
+set -u
+bin="$1/ribgen"
+src="$2"
+tiny="$src/tests/data/tiny/tiny.groom.json"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fails=0
+check() {  # description, condition
+  if eval "$2"; then echo "ok: $1"; else echo "FAIL: $1"; fails=$((fails + 1)); fi
+}
+
+"$bin" --help >"$tmp/help" 2>&1; rc=$?
+check "--help exits 0 and documents --frames" "[ $rc = 0 ] && grep -q -- --frames '$tmp/help'"
+"$bin" --version >"$tmp/version" 2>&1; rc=$?
+check "--version names the tool" "[ $rc = 0 ] && grep -q 'ribgen [0-9]' '$tmp/version'"
+
+"$bin" "$tiny" --out "$tmp/a" --archive-searchpath . --threads 1 --stats >"$tmp/stats" 2>"$tmp/err"; rc=$?
+check "the tiny groom runs" "[ $rc = 0 ] && [ -s '$tmp/a/tiny.0001.rib' ] && [ -s '$tmp/a/tiny.0002.rib' ]"
+check "--stats prints one JSON line per frame" "[ \$(wc -l <'$tmp/stats') = 2 ]"
+for key in frame feathers procedurals bytes seconds; do
+  check "--stats has the key $key" "grep -q '\"$key\": ' '$tmp/stats'"
+done
+check "--stats lists frames in order" "head -1 '$tmp/stats' | grep -q '\"frame\": 1,'"
+check "progress goes to standard error, not a terminal: one line per frame" "[ \$(grep -c '^ribgen: frame ' '$tmp/err') = 2 ]"
+
+"$bin" "$tiny" --out "$tmp/b" --archive-searchpath . --threads 2 -q 2>/dev/null
+check "the output does not depend on the thread count" "diff -r '$tmp/a' '$tmp/b' >/dev/null"
+
+"$bin" "$tiny" --out "$tmp/c" --frames 2 -q 2>/dev/null
+check "--frames 2 writes only frame 2" "[ -e '$tmp/c/tiny.0002.rib' ] && [ ! -e '$tmp/c/tiny.0001.rib' ]"
+
+"$bin" "$tiny" --out "$tmp/d" --bake -q 2>"$tmp/err"; rc=$?
+check "--bake writes flat RIB without procedurals" "[ $rc = 0 ] && grep -q 'Curves \"cubic\"' '$tmp/d/tiny.0001.baked.rib' && ! grep -q '^ *Procedural ' '$tmp/d/tiny.0001.baked.rib'"
+
+"$bin" "$tiny" --out "$tmp/e" --archives-only -q 2>/dev/null
+check "--archives-only writes the calls and archives, no frame" "[ -e '$tmp/e/tiny.0001.feathers.rib' ] && [ ! -e '$tmp/e/tiny.0001.rib' ] && ! grep -q WorldBegin '$tmp/e/tiny.0001.feathers.rib'"
+
+"$bin" "$tiny" --out "$tmp/f" --absolute-dso --frames 1 -q 2>/dev/null
+check "--absolute-dso names the DSO by an absolute path" "grep -q '\"DynamicLoad\" \[\"/[^\"]*feather_detail.so\"' '$tmp/f/tiny.0001.0_0.rib'"
+
+"$bin" "$tmp/missing.json" --out "$tmp/g" >"$tmp/err" 2>&1; rc=$?
+check "a missing groom fails and names it" "[ $rc != 0 ] && grep -q missing.json '$tmp/err'"
+
+printf '{"version": 1, "cache": ' >"$tmp/bad.json"
+"$bin" "$tmp/bad.json" --out "$tmp/h" >"$tmp/err" 2>&1; rc=$?
+check "malformed JSON fails and names the file" "[ $rc != 0 ] && grep -q 'bad.json' '$tmp/err'"
+
+sed 's/"frames": "1-2"/"frames": "1-3"/' "$tiny" >"$tmp/three.json"
+cp "$src"/tests/data/tiny/skin.000[12].obj "$tmp/"
+"$bin" "$tmp/three.json" --out "$tmp/i" --threads 1 >"$tmp/err" 2>&1; rc=$?
+check "a missing frame fails and names the file" "[ $rc != 0 ] && grep -q 'skin.0003.obj' '$tmp/err'"
+check "a failed frame leaves no file under its final name" "[ ! -e '$tmp/i/tiny.0003.rib' ] && ! ls '$tmp/i' | grep -q 'tiny.0003'"
+
+"$bin" "$tiny" --out "$tmp/j" --frames 1-x >"$tmp/err" 2>&1; rc=$?
+check "a bad frame range fails and names it" "[ $rc != 0 ] && grep -q \"frame range '1-x'\" '$tmp/err'"
+
+"$bin" "$tiny" --out "$tmp/k" --threads -3 >"$tmp/err" 2>&1; rc=$?
+check "a bad thread count is refused" "[ $rc != 0 ]"
+
+[ $fails = 0 ] && echo "all passed" || echo "$fails failed"
+exit $((fails > 0))

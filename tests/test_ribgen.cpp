@@ -1,0 +1,217 @@
+// ribgen end to end: a tiny cache and groom through Generator, the files it
+// writes against tests/golden/ribgen/, determinism across threads, and every
+// CV the real feather_detail emits inside its procedural's and its group's
+// bound for random grooms.
+#include "feathers/bake.h"
+#include "feathers/groom.h"
+#include "feathers/ribgen.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace feathers;
+
+const std::string kTiny = std::string(FEATHERS_SOURCE_DIR) + "/tests/data/tiny/tiny.groom.json";
+const std::string kBird = std::string(FEATHERS_SOURCE_DIR) + "/examples/bird.groom.json";
+const std::string kProcedurals = std::string(FEATHERS_BINARY_DIR) + "/dso";
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// A fresh folder under the system's temporary folder, removed at the end.
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    std::string t = (fs::temp_directory_path() / "feathers-ribgen-XXXXXX").string();
+    path = ::mkdtemp(t.data());
+  }
+  ~TempDir() { fs::remove_all(path); }
+};
+
+std::vector<std::string> files_in(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+RibgenOptions options_for(const fs::path& out) {
+  RibgenOptions o;
+  o.out_dir = out.string();
+  o.archive_searchpath = ".";  // no machine-specific absolute path in the output
+  o.bake_procedural_path = kProcedurals;
+  return o;
+}
+
+TEST(Ribgen, TinyMatchesGolden) {
+  const Groom groom = read_groom(kTiny);
+  TempDir out;
+  Generator gen(groom, options_for(out.path));
+  EXPECT_GT(gen.follicles(), 2u) << "two explicit follicles and a few sampled ones";
+  EXPECT_LT(gen.follicles(), 10u);
+  for (int frame : {1, 2}) gen.write_frame(frame);
+  const fs::path golden = fs::path(FEATHERS_GOLDEN_DIR) / "ribgen";
+  const bool update = std::getenv("FEATHERS_UPDATE_GOLDEN") &&
+                      std::string(std::getenv("FEATHERS_UPDATE_GOLDEN")) == "1";
+  const std::vector<std::string> names = files_in(out.path);
+  if (update) {
+    fs::remove_all(golden);
+    fs::create_directories(golden);
+    for (const auto& n : names) fs::copy_file(out.path / n, golden / n);
+    GTEST_SKIP() << "golden files rewritten in " << golden;
+  }
+  ASSERT_EQ(names, files_in(golden)) << "the files written differ from " << golden;
+  for (const auto& n : names) {
+    if (read(out.path / n) == read(golden / n)) continue;
+    const std::string cmd = "diff -u '" + (golden / n).string() + "' '" + (out.path / n).string() + "'";
+    ADD_FAILURE() << n << " differs from its golden file (FEATHERS_UPDATE_GOLDEN=1 rewrites it):";
+    (void)std::system(cmd.c_str());
+  }
+}
+
+TEST(Ribgen, FramesAreIdenticalWhateverTheThreads) {
+  const Groom groom = read_groom(kTiny);
+  TempDir a, b;
+  Generator ga(groom, options_for(a.path));
+  Generator gb(groom, options_for(b.path));
+  ga.write_frame(1);
+  ga.write_frame(2);
+  std::thread t2([&] { gb.write_frame(2); });
+  std::thread t1([&] { gb.write_frame(1); });
+  t1.join();
+  t2.join();
+  const auto names = files_in(a.path);
+  ASSERT_EQ(names, files_in(b.path));
+  for (const auto& n : names) EXPECT_EQ(read(a.path / n), read(b.path / n)) << n;
+}
+
+/// Groups of at most `size` that halving n by medians makes.
+std::size_t median_split_groups(std::size_t n, std::size_t size) {
+  return n <= size ? 1 : median_split_groups(n / 2, size) + median_split_groups(n - n / 2, size);
+}
+
+TEST(Ribgen, StatsCountWhatWasWritten) {
+  const Groom groom = read_groom(kTiny);
+  TempDir out;
+  Generator gen(groom, options_for(out.path));
+  const FrameStats s = gen.write_frame(1);
+  EXPECT_EQ(s.frame, 1);
+  EXPECT_EQ(s.feathers, gen.follicles());
+  EXPECT_EQ(s.skipped, 0u);
+  EXPECT_EQ(s.procedurals, s.feathers);  // one feather per procedural
+  EXPECT_EQ(s.groups, median_split_groups(s.feathers, 2));
+  std::size_t archives = 0;
+  for (const auto& n : files_in(out.path)) archives += n != "tiny.0001.rib";
+  EXPECT_EQ(archives, s.groups);
+  std::size_t bytes = 0;
+  for (const auto& n : files_in(out.path)) bytes += fs::file_size(out.path / n);
+  EXPECT_EQ(s.bytes, bytes);
+  const std::string rib = read(out.path / "tiny.0001.rib");
+  EXPECT_NE(rib.find("Procedural \"DelayedReadArchive\" [\"tiny.0001.0_0.rib\"]"), std::string::npos);
+  EXPECT_NE(rib.find("PointsPolygons"), std::string::npos);
+  EXPECT_NE(rib.find("\"facevarying float[2] st\""), std::string::npos);
+}
+
+TEST(Ribgen, MissingFrameNamesTheFile) {
+  const Groom groom = read_groom(kTiny);
+  TempDir out;
+  Generator gen(groom, options_for(out.path));
+  try {
+    gen.write_frame(3);
+    FAIL() << "frame 3 does not exist";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("skin.0003.obj"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(files_in(out.path).empty()) << "nothing is written for a frame that failed";
+}
+
+/// Bakes every frame written into out and checks the bounds.
+void expect_bounds_hold(const fs::path& out, const std::vector<int>& frames, const Generator& gen,
+                        const std::string& what) {
+  for (int frame : frames) {
+    BakeOptions bo;
+    bo.procedural_path = kProcedurals;
+    bo.archive_path = out.string();
+    std::string baked, error;
+    BakeStats st;
+    ASSERT_TRUE(bake_rib(gen.frame_file(frame), bo, baked, st, error)) << what << ": " << error;
+    EXPECT_EQ(st.procedurals_kept, 0u) << what;
+    EXPECT_EQ(st.procedurals_failed, 0u) << what;
+    EXPECT_EQ(st.outside_bound, 0u) << what << ": " << (st.warnings.empty() ? "" : st.warnings[0]);
+    EXPECT_GT(st.curves, 0u) << what;
+    EXPECT_TRUE(st.warnings.empty()) << what << ": " << st.warnings[0];
+  }
+}
+
+float uniform(std::mt19937& rng, float lo, float hi) {
+  return lo + (hi - lo) * float(rng() >> 8) * (1.0f / 16777216.0f);
+}
+
+void randomise(FeatherSystem& s, std::mt19937& rng) {
+  s.inclination = uniform(rng, -30.0f, 90.0f);
+  s.polar = uniform(rng, -180.0f, 180.0f);
+  s.roll = uniform(rng, -60.0f, 60.0f);
+  s.curvature = uniform(rng, -90.0f, 180.0f);
+  s.barbs = uniform(rng, 2.0f, 80.0f);
+  s.barb_width_root = uniform(rng, 0.0f, 0.05f);
+  s.barb_width_tip = uniform(rng, 0.0f, 0.05f);
+  s.rachis_width_root = uniform(rng, 0.0f, 0.08f);
+  s.rachis_width_tip = uniform(rng, 0.0f, 0.08f);
+  s.ribbons = rng() & 1;
+  s.lod = uniform(rng, 0.25f, 4.0f);
+  for (int k = 0; k < s.vane.count; ++k) {
+    s.vane.length[std::size_t(k)] = uniform(rng, 0.0f, 0.5f);
+    s.vane.angle[std::size_t(k)] = uniform(rng, 0.0f, 120.0f);
+    s.vane.curl[std::size_t(k)] = uniform(rng, -60.0f, 60.0f);
+    s.vane.lift[std::size_t(k)] = uniform(rng, -30.0f, 30.0f);
+  }
+}
+
+TEST(RibgenBounds, RandomGroomsOnTheTinySkin) {
+  std::mt19937 rng(2024);
+  for (int n = 0; n < 12; ++n) {
+    Groom groom = read_groom(kTiny);
+    for (auto& s : groom.systems) randomise(s, rng);
+    groom.feathers_per_procedural = 1 + int(rng() % 3);
+    TempDir out;
+    Generator gen(groom, options_for(out.path));
+    gen.write_frame(1);
+    gen.write_frame(2);
+    expect_bounds_hold(out.path, {1, 2}, gen, "random groom " + std::to_string(n));
+  }
+}
+
+TEST(RibgenBounds, RandomGroomsOnTheExampleCreature) {
+  ASSERT_TRUE(fs::exists(kBird)) << kBird;
+  std::mt19937 rng(99);
+  for (int n = 0; n < 2; ++n) {
+    Groom groom = read_groom(kBird);
+    for (auto& s : groom.systems) {
+      randomise(s, rng);
+      s.barbs = uniform(rng, 2.0f, 20.0f);  // keep the bake small
+    }
+    TempDir out;
+    Generator gen(groom, options_for(out.path));
+    const int frame = 1 + int(rng() % 48);
+    gen.write_frame(frame);
+    expect_bounds_hold(out.path, {frame}, gen, "random groom " + std::to_string(n) + " on the bird");
+  }
+}
+
+}  // namespace
