@@ -57,7 +57,7 @@ void write_sphere(const fs::path& dir, int rings, int segments) {
   write_pc2((dir / "sphere.pc2").string(), frames, 1.0f, 1.0f);
   std::ofstream g(dir / "sphere.groom.json");
   g << R"({"cache": {"rest": "sphere.obj", "pc2": "sphere.pc2"}, "frames": "1-2", "name": "sphere",
-  "systems": [{"name": "body", "length": 0.1, "spacing": 0.38, "barbs": 60, "inclination": 20}]})";
+  "systems": [{"name": "body", "length": 0.1, "spacing": 0.288, "barbs": 60, "inclination": 20}]})";
 }
 
 void run(benchmark::State& state, const std::string& groom_path, int frame) {

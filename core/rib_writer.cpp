@@ -5,9 +5,21 @@
 namespace feathers {
 FEATHERS_NAMESPACE_BEGIN
 
+namespace {
+bool plain(unsigned char c) { return c >= 32 && c < 127 && c != '"' && c != '\\'; }
+}  // namespace
+
 void append_rib_string(std::string& out, std::string_view s) {
   out.push_back('"');
-  for (const char ch : s) {
+  std::size_t i = 0;
+  while (i < s.size()) {
+    // Runs that need no escape (all of a payload) are copied whole.
+    std::size_t j = i;
+    while (j < s.size() && plain(static_cast<unsigned char>(s[j]))) ++j;
+    out.append(s.data() + i, j - i);
+    if (j == s.size()) break;
+    const char ch = s[j];
+    i = j + 1;
     const auto c = static_cast<unsigned char>(ch);
     switch (c) {
       case '"': out += "\\\""; break;
@@ -15,15 +27,11 @@ void append_rib_string(std::string& out, std::string_view s) {
       case '\n': out += "\\n"; break;
       case '\r': out += "\\r"; break;
       case '\t': out += "\\t"; break;
-      default:
-        if (c >= 32 && c < 127) {
-          out.push_back(ch);
-        } else {
-          out.push_back('\\');
-          out.push_back(char('0' + ((c >> 6) & 7)));
-          out.push_back(char('0' + ((c >> 3) & 7)));
-          out.push_back(char('0' + (c & 7)));
-        }
+      default:  // any other byte outside printable ASCII
+        out.push_back('\\');
+        out.push_back(char('0' + ((c >> 6) & 7)));
+        out.push_back(char('0' + ((c >> 3) & 7)));
+        out.push_back(char('0' + (c & 7)));
     }
   }
   out.push_back('"');

@@ -16,19 +16,19 @@ FEATHERS_NAMESPACE_BEGIN
 inline void append_float(std::string& out, float v) {
   char buf[32];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  out.append(buf, r.ptr);
+  out.append(buf, std::size_t(r.ptr - buf));
 }
 
 inline void append_int(std::string& out, std::int64_t v) {
   char buf[24];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  out.append(buf, r.ptr);
+  out.append(buf, std::size_t(r.ptr - buf));
 }
 
 inline void append_uint(std::string& out, std::uint64_t v) {
   char buf[24];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  out.append(buf, r.ptr);
+  out.append(buf, std::size_t(r.ptr - buf));
 }
 
 FEATHERS_NAMESPACE_END
