@@ -174,9 +174,24 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "ribgen: error: %s\n", error.c_str());
       return 1;
     }
-    if (!quiet)
-      std::fprintf(stderr, "ribgen: wrote %zu frames to %s (first: %s)\n", frames.size(),
-                   out_dir.c_str(), gen.frame_file(frames.front()).c_str());
+    if (!quiet) {
+      std::fprintf(stderr, "ribgen: wrote %zu frames to %s, from %s to %s\n", frames.size(),
+                   out_dir.c_str(), gen.frame_file(frames.front()).c_str(),
+                   gen.frame_file(frames.back()).c_str());
+      if (!archives_only) {
+        const std::string where =
+            procedural_searchpath.empty()
+                ? std::string("put the folder holding feather_detail.so on the renderer's "
+                              "procedural search path")
+                : "the frames search \"" + procedural_searchpath +
+                      "\" for feather_detail.so, relative to the renderer's working folder";
+        std::fprintf(stderr,
+                     "ribgen: render with any RenderMan renderer, e.g. prman %s; %s; the "
+                     "shaders (%s, %s) are standard ones\n",
+                     gen.frame_file(frames.front()).c_str(), where.c_str(),
+                     groom.skin_surface.c_str(), groom.feather_surface.c_str());
+      }
+    }
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "ribgen: error: %s\n", e.what());
