@@ -175,6 +175,15 @@ FrameStats Generator::write_frame(int frame) const {
   std::string calls;
   RibWriter callw(calls);
   std::string text;
+  // Every feather of the frame first, so that solvers can see them all.
+  std::vector<std::vector<Feather>> feathers(systems_.size());
+  for (std::size_t s = 0; s < systems_.size(); ++s) {
+    const System& sys = systems_[s];
+    feathers[s].reserve(sys.follicles.size());
+    for (const Follicle& fol : sys.follicles)
+      feathers[s].push_back(groom_feather(*sys.groom, fol, skin_frame(mesh, points, normals, fol)));
+  }
+
   for (const System& sys : systems_) {
     const FeatherSystem& fs = *sys.groom;
     for (std::size_t g = 0; g < sys.groups.size(); ++g) {
@@ -200,8 +209,7 @@ FrameStats Generator::write_frame(int frame) const {
           set.feathers.clear();
         };
         for (int fi : sys.groups[g]) {
-          const Follicle& fol = sys.follicles[std::size_t(fi)];
-          Feather f = groom_feather(fs, fol, skin_frame(mesh, points, normals, fol));
+          Feather& f = feathers[std::size_t(sys.index)][std::size_t(fi)];
           if (!validate(f, 1).empty()) {
             ++st.skipped;
             continue;
