@@ -596,7 +596,8 @@ Groom read_groom(const std::string& path) {
       r.object(doc, "",
                {"version", "cache", "rest_frame", "frames", "name", "header", "format",
                 "pixel_samples", "shading_rate", "display", "camera", "lights", "skin",
-                "feather_surface", "group_size", "feathers_per_procedural", "systems"});
+                "feather_surface", "group_size", "feathers_per_procedural", "shutter",
+                "motion_samples", "systems"});
   using K = const std::string&;
   read_cache(r, top, g);
   optional(top, "", "rest_frame",
@@ -656,6 +657,15 @@ Groom read_groom(const std::string& path) {
            [&](const json& v, K k) { g.group_size = r.int32(v, k, 1, 100000); });
   optional(top, "", "feathers_per_procedural",
            [&](const json& v, K k) { g.feathers_per_procedural = r.int32(v, k, 1, 1000); });
+  optional(top, "", "shutter", [&](const json& v, K k) {
+    const auto s = r.numbers<2>(v, k, "[open, close]", Range::within(-1.0, 1.0));
+    if (!(s[1] >= s[0])) r.fail(k, "the shutter closes before it opens");
+    g.shutter_open = s[0];
+    g.shutter_close = s[1];
+  });
+  optional(top, "", "motion_samples", [&](const json& v, K k) {
+    g.motion_samples = r.int32(v, k, 1, Limits::kMaxMotionSamples);
+  });
 
   auto it = top.find("systems");
   if (it == top.end()) r.fail("systems", "missing: the groom needs at least one feather system");

@@ -151,6 +151,19 @@ Generator::Generator(const Groom& groom, const RibgenOptions& options)
 
 Generator::~Generator() = default;
 
+std::vector<glm::vec3> Generator::positions_at(int frame, float offset) const {
+  if (offset == 0.0f) return cache_->positions(frame);
+  // Between cached frames the skin moves linearly.
+  const double t = double(frame) + double(offset);
+  const int f0 = int(std::floor(t));
+  const float a = float(t - double(f0));
+  std::vector<glm::vec3> p0 = cache_->positions(std::max(f0, cache_->first_frame()));
+  if (a == 0.0f || f0 + 1 > cache_->last_frame() || f0 < cache_->first_frame()) return p0;
+  const std::vector<glm::vec3> p1 = cache_->positions(f0 + 1);
+  for (std::size_t i = 0; i < p0.size(); ++i) p0[i] += a * (p1[i] - p0[i]);
+  return p0;
+}
+
 std::size_t Generator::follicles() const {
   std::size_t n = 0;
   for (const System& s : systems_) n += s.follicles.size();
@@ -166,8 +179,20 @@ FrameStats Generator::write_frame(int frame) const {
   FrameStats st;
   st.frame = frame;
   const Mesh& mesh = cache_->rest();
-  const std::vector<glm::vec3> points = cache_->positions(frame);
-  const std::vector<glm::vec3> normals = vertex_normals(mesh, points);
+  // The skin at each motion sample (one without motion blur).
+  std::vector<float> times{0.0f};
+  if (groom_.motion_blur()) {
+    times.clear();
+    const int n = groom_.motion_samples;
+    for (int k = 0; k < n; ++k)
+      times.push_back(groom_.shutter_open +
+                      (groom_.shutter_close - groom_.shutter_open) * float(k) / float(n - 1));
+  }
+  std::vector<std::vector<glm::vec3>> sample_points, sample_normals;
+  for (float t : times) {
+    sample_points.push_back(positions_at(frame, t));
+    sample_normals.push_back(vertex_normals(mesh, sample_points.back()));
+  }
   const std::string stem = groom_.name + "." + pad4(frame);
   std::string error;
 
@@ -180,8 +205,15 @@ FrameStats Generator::write_frame(int frame) const {
   for (std::size_t s = 0; s < systems_.size(); ++s) {
     const System& sys = systems_[s];
     feathers[s].reserve(sys.follicles.size());
-    for (const Follicle& fol : sys.follicles)
-      feathers[s].push_back(groom_feather(*sys.groom, fol, skin_frame(mesh, points, normals, fol)));
+    for (const Follicle& fol : sys.follicles) {
+      Feather f = groom_feather(*sys.groom, fol,
+                                skin_frame(mesh, sample_points[0], sample_normals[0], fol));
+      for (std::size_t k = 1; k < times.size(); ++k)
+        f.poses.push_back(groom_feather(*sys.groom, fol,
+                                        skin_frame(mesh, sample_points[k], sample_normals[k], fol))
+                              .poses[0]);
+      feathers[s].push_back(std::move(f));
+    }
   }
 
   for (const System& sys : systems_) {
@@ -195,6 +227,7 @@ FrameStats Generator::write_frame(int frame) const {
         rib.comment("feathers of system \"" + fs.name + "\", group " + std::to_string(g) +
                     ", frame " + std::to_string(frame));
         FeatherSet set;
+        set.times = times;
         set.ribbons = fs.ribbons;
         set.lod = fs.lod;
         auto flush = [&] {
@@ -210,7 +243,7 @@ FrameStats Generator::write_frame(int frame) const {
         };
         for (int fi : sys.groups[g]) {
           Feather& f = feathers[std::size_t(sys.index)][std::size_t(fi)];
-          if (!validate(f, 1).empty()) {
+          if (!validate(f, int(times.size())).empty()) {
             ++st.skipped;
             continue;
           }
@@ -270,6 +303,7 @@ FrameStats Generator::write_frame(int frame) const {
         rib.request("Format").num(groom_.width).num(groom_.height).num(groom_.pixel_aspect);
         rib.request("PixelSamples").num(float(groom_.pixel_samples)).num(float(groom_.pixel_samples));
         rib.request("ShadingRate").num(groom_.shading_rate);
+        if (times.size() > 1) rib.request("Shutter").num(times.front()).num(times.back());
         rib.request("Projection").str("perspective").str("fov").floats(&groom_.fov, 1);
         write_camera(rib, groom_);
         rib.request("WorldBegin");
@@ -295,21 +329,27 @@ FrameStats Generator::write_frame(int frame) const {
         rib.request("Color");
         write_vec(rib, groom_.skin_color);
         rib.request("Surface").str(groom_.skin_surface);
-        std::vector<float> P, N, st_values;
-        for (const auto& p : points) P.insert(P.end(), {p.x, p.y, p.z});
-        for (const auto& n : normals) N.insert(N.end(), {n.x, n.y, n.z});
-        rib.request("PointsPolygons").ints(mesh.polygon_sizes.data(), mesh.polygon_sizes.size());
-        rib.ints(mesh.polygon_vertices.data(), mesh.polygon_vertices.size());
-        rib.str("P").floats(P.data(), P.size());
-        rib.str("varying normal N").floats(N.data(), N.size());
+        std::vector<float> st_values;
         if (mesh.has_uvs() && mesh.polygon_uvs.size() == mesh.polygon_vertices.size()) {
           // RenderMan's t runs down the texture: t = 1 - v.
           for (int ui : mesh.polygon_uvs) {
             const glm::vec2 uv = mesh.uvs[std::size_t(ui)];
             st_values.insert(st_values.end(), {uv.x, 1.0f - uv.y});
           }
-          rib.str("facevarying float[2] st").floats(st_values.data(), st_values.size());
         }
+        if (times.size() > 1) rib.request("MotionBegin").floats(times.data(), times.size());
+        for (std::size_t k = 0; k < times.size(); ++k) {
+          std::vector<float> P, N;
+          for (const auto& p : sample_points[k]) P.insert(P.end(), {p.x, p.y, p.z});
+          for (const auto& n : sample_normals[k]) N.insert(N.end(), {n.x, n.y, n.z});
+          rib.request("PointsPolygons").ints(mesh.polygon_sizes.data(), mesh.polygon_sizes.size());
+          rib.ints(mesh.polygon_vertices.data(), mesh.polygon_vertices.size());
+          rib.str("P").floats(P.data(), P.size());
+          rib.str("varying normal N").floats(N.data(), N.size());
+          if (!st_values.empty())
+            rib.str("facevarying float[2] st").floats(st_values.data(), st_values.size());
+        }
+        if (times.size() > 1) rib.request("MotionEnd");
         rib.request("AttributeEnd");
       }
       rib.request("AttributeBegin");

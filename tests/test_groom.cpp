@@ -738,6 +738,25 @@ TEST_F(GroomTest, BothCacheForms) {
   expect_error(g, "cache", "not both");
 }
 
+TEST_F(GroomTest, Shutter) {
+  json g = minimal();
+  EXPECT_FALSE(read(g).motion_blur());
+  g["shutter"] = {0.0, 0.5};
+  g["motion_samples"] = 3;
+  const Groom r = read(g);
+  EXPECT_TRUE(r.motion_blur());
+  EXPECT_EQ(r.shutter_open, 0.0f);
+  EXPECT_EQ(r.shutter_close, 0.5f);
+  EXPECT_EQ(r.motion_samples, 3);
+  g["shutter"] = {0.5, 0.0};
+  expect_error(g, "shutter", "closes before it opens");
+  g["shutter"] = {0.0, 2.0};
+  expect_error(g, "shutter[1]", "");
+  g["shutter"] = {0.0, 0.5};
+  g["motion_samples"] = 17;
+  expect_error(g, "motion_samples", "");
+}
+
 TEST_F(GroomTest, IncompleteCache) {
   json g = minimal();
   g["cache"] = {{"rest", "a.obj"}};

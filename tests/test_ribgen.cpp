@@ -189,12 +189,41 @@ TEST(RibgenBounds, RandomGroomsOnTheTinySkin) {
     Groom groom = read_groom(kTiny);
     for (auto& s : groom.systems) randomise(s, rng);
     groom.feathers_per_procedural = 1 + int(rng() % 3);
+    if (n % 2) {  // with motion blur
+      groom.shutter_close = uniform(rng, 0.1f, 1.0f);
+      groom.motion_samples = 2 + int(rng() % 3);
+    }
     TempDir out;
     Generator gen(groom, options_for(out.path));
     gen.write_frame(1);
     gen.write_frame(2);
     expect_bounds_hold(out.path, {1, 2}, gen, "random groom " + std::to_string(n));
   }
+}
+
+TEST(RibgenMotion, ShutterSamplesTheSkinAndTheFeathers) {
+  Groom groom = read_groom(kTiny);
+  groom.shutter_open = 0.0f;
+  groom.shutter_close = 0.5f;
+  groom.motion_samples = 3;
+  TempDir out;
+  Generator gen(groom, options_for(out.path));
+  gen.write_frame(1);
+  const std::string rib = read(out.path / "tiny.0001.rib");
+  EXPECT_NE(rib.find("Shutter 0 0.5"), std::string::npos);
+  EXPECT_NE(rib.find("MotionBegin [0 0.25 0.5]"), std::string::npos);
+  const std::string archive = read(out.path / "tiny.0001.0_0.rib");
+  EXPECT_NE(archive.find("\"FD1 1 3 0 0.25 0.5 "), std::string::npos) << archive.substr(0, 300);
+  // The skin moves between frames 1 and 2, so the samples differ, and every
+  // sample stays inside the bounds.
+  expect_bounds_hold(out.path, {1}, gen, "motion blur");
+  BakeOptions bo;
+  bo.procedural_path = kProcedurals;
+  bo.archive_path = out.path.string();
+  std::string baked, error;
+  BakeStats st;
+  ASSERT_TRUE(bake_rib(gen.frame_file(1), bo, baked, st, error)) << error;
+  EXPECT_NE(baked.find("MotionBegin [0 0.25 0.5]"), std::string::npos);
 }
 
 TEST(RibgenBounds, RandomGroomsOnTheExampleCreature) {

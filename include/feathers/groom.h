@@ -128,6 +128,15 @@ struct Groom {
   int group_size = 200;           ///< feathers per DelayedReadArchive
   int feathers_per_procedural = 1;
 
+  // Motion blur: the shutter, in frames relative to the frame (e.g. 0 to
+  // 0.5), sampled at motion_samples evenly spaced times. Open == close, or
+  // one sample, is no motion blur.
+  float shutter_open = 0.0f;
+  float shutter_close = 0.0f;
+  int motion_samples = 2;
+
+  bool motion_blur() const { return shutter_close > shutter_open && motion_samples > 1; }
+
   std::vector<FeatherSystem> systems;
 };
 

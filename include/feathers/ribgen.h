@@ -74,6 +74,9 @@ class Generator {
 
  private:
   struct System;
+  /// Skin positions at frame + offset, linear between cached frames.
+  std::vector<glm::vec3> positions_at(int frame, float offset) const;
+
   Groom groom_;
   RibgenOptions options_;
   std::unique_ptr<AnimationCache> cache_;
