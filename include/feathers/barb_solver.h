@@ -1,0 +1,53 @@
+// Keeping a feather's control barbs out of the skin.
+//
+// Barbs grown from a rachis that lies close to the skin, or on a skin that
+// bends toward the feather, can pass through the body. solve_barbs() pushes
+// the control-barb CVs out along the skin's smooth normal; the rachis is left
+// to dynamics and only counted.
+#pragma once
+
+#include "feathers/feather.h"
+#include "feathers/skin_query.h"
+
+#include <cstddef>
+
+namespace feathers {
+FEATHERS_NAMESPACE_BEGIN
+
+/// What solve_barbs() saw and did, summed over poses, sides and control
+/// barbs. "Inside" is SkinQuery::inside() (strictly inside the skin).
+struct BarbSolverStats {
+  std::size_t cvs = 0;            ///< control-barb CVs examined (every CV but the root)
+  std::size_t inside_before = 0;  ///< of them, inside the skin before solving
+  std::size_t inside_after = 0;   ///< of them, inside the skin after solving
+  std::size_t moved = 0;          ///< of them, changed by the solver
+  std::size_t rachis_cvs = 0;     ///< rachis CVs examined (1..3 of each pose)
+  std::size_t rachis_inside = 0;  ///< of them, inside the skin (never moved)
+};
+
+/// Keeps every control-barb CV but the root (CV 0, on the rachis) at a
+/// signed distance of at least `offset` from the skin, in every pose, on
+/// both sides; nothing is assumed about which way the feather or the
+/// creature faces.
+///
+/// The CVs of a barb are visited root to tip. A CV whose signed distance is
+/// below `offset` moves along the smooth normal at its closest point by the
+/// shortfall (divided by the cosine between that normal and the direction in
+/// which the distance grows, at least 1/4), up to 4 times, as each move can
+/// change the closest point. The smoothness rule: once a CV has moved, every
+/// CV further out along the barb is first carried by the same displacement
+/// (the outer part of the barb moves rigidly with it, so no CV beyond a
+/// pushed one is left nearer the skin than the push forces it to be and no
+/// kink appears past it), and then pushed itself if it is still short. A
+/// barb none of whose CVs falls short is left exactly as it was.
+///
+/// Rachis CVs 1..3 are counted (rachis_cvs, rachis_inside) and never moved.
+/// Throws std::invalid_argument for a non-finite offset or CV.
+BarbSolverStats solve_barbs(Feather& f, const SkinQuery& skin, float offset);
+
+/// The control-barb CVs but the roots, of every pose and side, strictly
+/// inside the skin (the count solve_barbs() reports as inside_*).
+std::size_t count_cvs_inside(const Feather& f, const SkinQuery& skin);
+
+FEATHERS_NAMESPACE_END
+}  // namespace feathers

@@ -1,0 +1,471 @@
+#include "feathers/skin_query.h"
+
+#include <embree3/rtcore.h>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <tuple>
+#include <utility>
+
+namespace feathers {
+FEATHERS_NAMESPACE_BEGIN
+
+namespace {
+
+// ---------------------------------------------------------------- Embree ---
+
+const char* error_name(RTCError e) {
+  switch (e) {
+    case RTC_ERROR_NONE: return "no error";
+    case RTC_ERROR_UNKNOWN: return "unknown error";
+    case RTC_ERROR_INVALID_ARGUMENT: return "invalid argument";
+    case RTC_ERROR_INVALID_OPERATION: return "invalid operation";
+    case RTC_ERROR_OUT_OF_MEMORY: return "out of memory";
+    case RTC_ERROR_UNSUPPORTED_CPU: return "unsupported CPU";
+    case RTC_ERROR_CANCELLED: return "cancelled";
+  }
+  return "unknown error";
+}
+
+// Embree reports errors per thread, through the callback and then through
+// rtcGetDeviceError; the callback's message is kept for the exception.
+thread_local std::string t_embree_message;
+
+void on_embree_error(void*, RTCError code, const char* str) {
+  t_embree_message = std::string(error_name(code)) + (str ? std::string(": ") + str : std::string());
+}
+
+[[noreturn]] void throw_embree(const char* what, RTCError code) {
+  std::string msg = t_embree_message.empty() ? std::string(error_name(code)) : t_embree_message;
+  t_embree_message.clear();
+  throw std::runtime_error(std::string("SkinQuery: Embree ") + what + ": " + msg);
+}
+
+// One device per process, created on first use (thread-safe) and kept for the
+// life of the process, so that no scene outlives it.
+RTCDevice embree_device() {
+  static const RTCDevice device = [] {
+    RTCDevice d = rtcNewDevice(nullptr);
+    if (!d) throw_embree("rtcNewDevice", rtcGetDeviceError(nullptr));
+    rtcSetDeviceErrorFunction(d, on_embree_error, nullptr);
+    return d;
+  }();
+  return device;
+}
+
+void check(RTCDevice device, const char* what) {
+  const RTCError e = rtcGetDeviceError(device);
+  if (e != RTC_ERROR_NONE) throw_embree(what, e);
+}
+
+// ------------------------------------------------------------ geometry ---
+
+/// What part of a triangle a closest point lies on.
+enum Feature : int {
+  kFace = 0,
+  kVertex0 = 1, kVertex1 = 2, kVertex2 = 3,  // corner k: kVertex0 + k
+  kEdge01 = 4, kEdge12 = 5, kEdge20 = 6,     // edge k (from corner k): kEdge01 + k
+};
+
+struct TriangleClosest {
+  glm::dvec3 point;
+  glm::dvec3 bary;
+  int feature;
+};
+
+TriangleClosest on_vertex(const glm::dvec3& p, int k) {
+  glm::dvec3 b(0.0);
+  b[k] = 1.0;
+  return {p, b, kVertex0 + k};
+}
+
+// A point on edge k (corner k to corner k+1) at parameter t in [0, 1].
+TriangleClosest on_edge(const glm::dvec3& a, const glm::dvec3& b, int k, double t) {
+  if (!(t > 0.0)) return on_vertex(a, k);
+  if (!(t < 1.0)) return on_vertex(b, (k + 1) % 3);
+  glm::dvec3 bary(0.0);
+  bary[k] = 1.0 - t;
+  bary[(k + 1) % 3] = t;
+  return {a + t * (b - a), bary, kEdge01 + k};
+}
+
+// The closest point of segment ab (edge k) to p.
+TriangleClosest closest_on_segment(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b,
+                                   int k) {
+  const glm::dvec3 ab = b - a;
+  const double l2 = glm::dot(ab, ab);
+  const double t = l2 > 0.0 ? std::clamp(glm::dot(p - a, ab) / l2, 0.0, 1.0) : 0.0;
+  return on_edge(a, b, k, t);
+}
+
+// Ericson, Real-Time Collision Detection, 5.1.5: the Voronoi regions of the
+// vertices, then the edges, then the face. A degenerate triangle (no face
+// region) falls back to the closest of its three edges.
+TriangleClosest closest_on_triangle(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b,
+                                    const glm::dvec3& c) {
+  const glm::dvec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
+  if (d1 <= 0.0 && d2 <= 0.0) return on_vertex(a, 0);
+
+  const glm::dvec3 bp = p - b;
+  const double d3 = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
+  if (d3 >= 0.0 && d4 <= d3) return on_vertex(b, 1);
+
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 && d1 - d3 > 0.0) return on_edge(a, b, 0, d1 / (d1 - d3));
+
+  const glm::dvec3 cp = p - c;
+  const double d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
+  if (d6 >= 0.0 && d5 <= d6) return on_vertex(c, 2);
+
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 && d2 - d6 > 0.0)
+    return on_edge(c, a, 2, 1.0 - d2 / (d2 - d6));  // edge 2 runs c -> a
+
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 && (d4 - d3) + (d5 - d6) > 0.0)
+    return on_edge(b, c, 1, (d4 - d3) / ((d4 - d3) + (d5 - d6)));
+
+  const double sum = va + vb + vc;
+  if (sum > 0.0 && va >= 0.0 && vb >= 0.0 && vc >= 0.0) {
+    const double v = vb / sum, w = vc / sum;
+    return {a + v * ab + w * ac, glm::dvec3(1.0 - v - w, v, w), kFace};
+  }
+  // Degenerate (or rounding pushed every region test the wrong way).
+  TriangleClosest best = closest_on_segment(p, a, b, 0);
+  double best_d2 = glm::dot(p - best.point, p - best.point);
+  for (int k = 1; k < 3; ++k) {
+    const TriangleClosest e = k == 1 ? closest_on_segment(p, b, c, 1) : closest_on_segment(p, c, a, 2);
+    const double d = glm::dot(p - e.point, p - e.point);
+    if (d < best_d2) best = e, best_d2 = d;
+  }
+  return best;
+}
+
+glm::dvec3 unit_or_zero(const glm::dvec3& v) {
+  const double l = std::sqrt(glm::dot(v, v));
+  return l > 0.0 && std::isfinite(l) ? v / l : glm::dvec3(0.0);
+}
+
+}  // namespace
+
+// ----------------------------------------------------------------- Impl ---
+
+struct SkinQuery::Impl {
+  Build build = Build::kRefittable;
+  RTCScene scene = nullptr;
+  RTCGeometry geometry = nullptr;
+
+  std::size_t vertex_count = 0;
+  std::vector<glm::vec3> points;  // vertex_count + 1: Embree reads 16 bytes per vertex
+  std::vector<unsigned> indices;  // 3 per triangle
+  std::vector<glm::vec3> normals;
+
+  // Topology, fixed for the life of the query.
+  std::vector<std::array<int, 3>> triangle_edges;  // edge k of triangle t: corner k to k+1
+  std::vector<unsigned char> edge_manifold;        // two faces, opposite orientations
+  std::vector<unsigned char> vertex_manifold;      // every edge at the vertex manifold
+  bool closed = true;
+
+  // Angle-weighted pseudonormals, per frame.
+  std::vector<glm::dvec3> face_normal, edge_normal, vertex_normal;
+  double scale = 1.0;  // largest coordinate magnitude, for the traversal slack
+
+  ~Impl() {
+    if (scene) rtcReleaseScene(scene);
+    if (geometry) rtcReleaseGeometry(geometry);
+  }
+
+  glm::dvec3 vertex(int t, int k) const {
+    return glm::dvec3(points[indices[3 * std::size_t(t) + std::size_t(k)]]);
+  }
+
+  void build_topology(const Mesh& mesh);
+  void set_frame(const std::vector<glm::vec3>& pts, const std::vector<glm::vec3>& vn);
+  void build_bvh();
+  void pseudonormals();
+
+  struct Result {
+    TriangleClosest c{};
+    double d2 = std::numeric_limits<double>::infinity();
+    int triangle = -1;
+  };
+  Result query(const glm::vec3& p) const;
+  ClosestHit hit(const glm::vec3& p, const Result& r) const;
+  bool is_inside(const glm::vec3& p, const Result& r, const ClosestHit& h) const;
+};
+
+void SkinQuery::Impl::build_topology(const Mesh& mesh) {
+  if (mesh.triangles.empty()) throw std::invalid_argument("SkinQuery: the mesh has no triangles");
+  vertex_count = mesh.points.size();
+  if (mesh.triangles.size() > std::size_t(std::numeric_limits<int>::max() / 3))
+    throw std::invalid_argument("SkinQuery: too many triangles");
+  indices.resize(3 * mesh.triangles.size());
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const int v = mesh.triangles[t][k];
+      if (v < 0 || std::size_t(v) >= vertex_count)
+        throw std::invalid_argument("SkinQuery: triangle " + std::to_string(t) + " has vertex " +
+                                    std::to_string(v) + " of " + std::to_string(vertex_count));
+      indices[3 * t + std::size_t(k)] = unsigned(v);
+    }
+
+  // Undirected edges by sorting the directed ones: deterministic, no hashing.
+  struct Half {
+    unsigned lo, hi;
+    int triangle, k;
+    bool forward;  // lo -> hi in the triangle's winding
+  };
+  const std::size_t nt = mesh.triangles.size();
+  std::vector<Half> halves;
+  halves.reserve(3 * nt);
+  for (std::size_t t = 0; t < nt; ++t)
+    for (int k = 0; k < 3; ++k) {
+      const unsigned a = indices[3 * t + std::size_t(k)], b = indices[3 * t + std::size_t((k + 1) % 3)];
+      halves.push_back({std::min(a, b), std::max(a, b), int(t), k, a < b});
+    }
+  std::sort(halves.begin(), halves.end(), [](const Half& x, const Half& y) {
+    return std::tie(x.lo, x.hi, x.triangle, x.k) < std::tie(y.lo, y.hi, y.triangle, y.k);
+  });
+  triangle_edges.assign(nt, {0, 0, 0});
+  edge_manifold.clear();
+  vertex_manifold.assign(vertex_count, 1);
+  for (std::size_t i = 0; i < halves.size();) {
+    std::size_t j = i;
+    while (j < halves.size() && halves[j].lo == halves[i].lo && halves[j].hi == halves[i].hi) ++j;
+    const int e = int(edge_manifold.size());
+    const bool ok = j - i == 2 && halves[i].forward != halves[i + 1].forward &&
+                    halves[i].lo != halves[i].hi;
+    edge_manifold.push_back(ok ? 1 : 0);
+    if (!ok) {
+      closed = false;
+      vertex_manifold[halves[i].lo] = 0;
+      vertex_manifold[halves[i].hi] = 0;
+    }
+    for (std::size_t h = i; h < j; ++h)
+      triangle_edges[std::size_t(halves[h].triangle)][std::size_t(halves[h].k)] = e;
+    i = j;
+  }
+}
+
+void SkinQuery::Impl::set_frame(const std::vector<glm::vec3>& pts, const std::vector<glm::vec3>& vn) {
+  if (pts.size() != vertex_count || vn.size() != vertex_count)
+    throw std::invalid_argument("SkinQuery: " + std::to_string(pts.size()) + " points and " +
+                                std::to_string(vn.size()) + " normals for a mesh of " +
+                                std::to_string(vertex_count) + " vertices");
+  double m = 0.0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    for (int k = 0; k < 3; ++k) {
+      if (!std::isfinite(pts[i][k]) || !std::isfinite(vn[i][k]))
+        throw std::invalid_argument("SkinQuery: vertex " + std::to_string(i) +
+                                    " has a non-finite position or normal");
+      m = std::max(m, double(std::fabs(pts[i][k])));
+    }
+  }
+  scale = std::max(m, 1e-30);
+  if (points.empty()) points.resize(vertex_count + 1, glm::vec3(0.0f));
+  std::copy(pts.begin(), pts.end(), points.begin());
+  normals = vn;
+  pseudonormals();
+}
+
+void SkinQuery::Impl::pseudonormals() {
+  const std::size_t nt = triangle_edges.size();
+  face_normal.assign(nt, glm::dvec3(0.0));
+  edge_normal.assign(edge_manifold.size(), glm::dvec3(0.0));
+  vertex_normal.assign(vertex_count, glm::dvec3(0.0));
+  for (std::size_t t = 0; t < nt; ++t) {
+    const glm::dvec3 v[3] = {vertex(int(t), 0), vertex(int(t), 1), vertex(int(t), 2)};
+    const glm::dvec3 n = unit_or_zero(glm::cross(v[1] - v[0], v[2] - v[0]));
+    face_normal[t] = n;
+    // The corner angles (single precision is plenty for weights; the third
+    // is what the other two leave of pi).
+    double angle[3];
+    for (int k = 0; k < 2; ++k) {
+      const glm::dvec3 e1 = v[(k + 1) % 3] - v[k], e2 = v[(k + 2) % 3] - v[k];
+      angle[k] = double(std::atan2(float(glm::length(glm::cross(e1, e2))), float(glm::dot(e1, e2))));
+    }
+    angle[2] = std::max(0.0, 3.14159265358979323846 - angle[0] - angle[1]);
+    for (int k = 0; k < 3; ++k) {
+      // Each face adds pi x its normal to an edge: the factor cancels.
+      edge_normal[std::size_t(triangle_edges[t][std::size_t(k)])] += n;
+      vertex_normal[indices[3 * t + std::size_t(k)]] += angle[k] * n;
+    }
+  }
+}
+
+void SkinQuery::Impl::build_bvh() {
+  RTCDevice device = embree_device();
+  t_embree_message.clear();
+  if (!scene) {
+    scene = rtcNewScene(device);
+    check(device, "rtcNewScene");
+    geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    check(device, "rtcNewGeometry");
+    if (build == Build::kRefittable) {
+      rtcSetSceneFlags(scene, RTC_SCENE_FLAG_DYNAMIC);
+      rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_LOW);
+      rtcSetGeometryBuildQuality(geometry, RTC_BUILD_QUALITY_REFIT);
+    } else {
+      rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_MEDIUM);
+      rtcSetGeometryBuildQuality(geometry, RTC_BUILD_QUALITY_MEDIUM);
+    }
+    rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                               points.data(), 0, sizeof(glm::vec3), vertex_count);
+    rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                               indices.data(), 0, 3 * sizeof(unsigned), indices.size() / 3);
+    check(device, "rtcSetSharedGeometryBuffer");
+    rtcCommitGeometry(geometry);
+    rtcAttachGeometryByID(scene, geometry, 0);
+    check(device, "rtcAttachGeometry");
+  } else {
+    rtcUpdateGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0);
+    rtcCommitGeometry(geometry);
+    check(device, "rtcUpdateGeometryBuffer");
+  }
+  rtcCommitScene(scene);
+  check(device, "rtcCommitScene");
+}
+
+SkinQuery::Impl::Result SkinQuery::Impl::query(const glm::vec3& p) const {
+  if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+    throw std::invalid_argument("SkinQuery: a non-finite query point");
+  struct QueryState {
+    const Impl* impl;
+    glm::dvec3 p;
+    double slack;
+    Result* result;
+  };
+  Result r;
+  QueryState state{this, glm::dvec3(p), 0.0, &r};
+  // The BVH culls nodes in single precision: the radius keeps a slack of a
+  // few ulps of the coordinates (and a relative 1e-6) so that the triangle
+  // with the smallest (distance, index) is never culled, whatever the BVH.
+  const double pm = std::max({std::fabs(state.p.x), std::fabs(state.p.y), std::fabs(state.p.z)});
+  state.slack = 1e-6 * std::max(scale, pm);
+
+  RTCPointQuery q;
+  q.x = p.x;
+  q.y = p.y;
+  q.z = p.z;
+  q.time = 0.0f;
+  q.radius = std::numeric_limits<float>::infinity();
+  RTCPointQueryContext context;
+  rtcInitPointQueryContext(&context);
+  auto callback = [](RTCPointQueryFunctionArguments* args) -> bool {
+    auto* s = static_cast<QueryState*>(args->userPtr);
+    Result* res = s->result;
+    const Impl& m = *s->impl;
+    const int t = int(args->primID);
+    const TriangleClosest c = closest_on_triangle(s->p, m.vertex(t, 0), m.vertex(t, 1), m.vertex(t, 2));
+    const glm::dvec3 d = s->p - c.point;
+    const double d2 = glm::dot(d, d);
+    if (d2 < res->d2 || (d2 == res->d2 && t < res->triangle)) {
+      res->c = c;
+      res->d2 = d2;
+      res->triangle = t;
+      const double radius = std::sqrt(d2) * (1.0 + 1e-6) + s->slack;
+      const float rf = std::nextafter(float(radius), std::numeric_limits<float>::infinity());
+      if (rf < args->query->radius) {
+        args->query->radius = rf;
+        return true;
+      }
+    }
+    return false;
+  };
+  rtcPointQuery(scene, &q, &context, callback, &state);
+  return r;
+}
+
+ClosestHit SkinQuery::Impl::hit(const glm::vec3&, const Result& r) const {
+  ClosestHit h;
+  if (r.triangle < 0) throw std::runtime_error("SkinQuery: Embree found no triangle");
+  h.triangle = r.triangle;
+  h.point = glm::vec3(r.c.point);
+  h.barycentric = glm::vec3(r.c.bary);
+  h.distance = float(std::sqrt(r.d2));
+  glm::dvec3 n(0.0);
+  for (int k = 0; k < 3; ++k)
+    n += r.c.bary[k] * glm::dvec3(normals[indices[3 * std::size_t(r.triangle) + std::size_t(k)]]);
+  n = unit_or_zero(n);
+  if (glm::dot(n, n) == 0.0) n = face_normal[std::size_t(r.triangle)];
+  if (glm::dot(n, n) == 0.0) n = glm::dvec3(0.0, 1.0, 0.0);
+  h.normal = glm::vec3(n);
+  return h;
+}
+
+bool SkinQuery::Impl::is_inside(const glm::vec3& p, const Result& r, const ClosestHit& h) const {
+  const std::size_t t = std::size_t(r.triangle);
+  glm::dvec3 n;
+  bool fallback = false;
+  const int f = r.c.feature;
+  if (f == kFace) {
+    n = face_normal[t];
+  } else if (f <= kVertex2) {
+    const unsigned v = indices[3 * t + std::size_t(f - kVertex0)];
+    n = vertex_normal[v];
+    fallback = !vertex_manifold[v];
+  } else {
+    const std::size_t e = std::size_t(triangle_edges[t][std::size_t(f - kEdge01)]);
+    n = edge_normal[e];
+    fallback = !edge_manifold[e];
+  }
+  if (fallback || glm::dot(n, n) == 0.0) n = glm::dvec3(h.normal);
+  return glm::dot(glm::dvec3(p) - r.c.point, n) < 0.0;
+}
+
+// ------------------------------------------------------------ SkinQuery ---
+
+SkinQuery::SkinQuery(const Mesh& mesh, const std::vector<glm::vec3>& points,
+                     const std::vector<glm::vec3>& vertex_normals, Build build)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->build = build;
+  impl_->build_topology(mesh);
+  impl_->set_frame(points, vertex_normals);
+  impl_->build_bvh();
+}
+
+SkinQuery::~SkinQuery() = default;
+SkinQuery::SkinQuery(SkinQuery&&) noexcept = default;
+SkinQuery& SkinQuery::operator=(SkinQuery&&) noexcept = default;
+
+void SkinQuery::refit(const std::vector<glm::vec3>& points,
+                      const std::vector<glm::vec3>& vertex_normals) {
+  impl_->set_frame(points, vertex_normals);
+  impl_->build_bvh();
+}
+
+ClosestHit SkinQuery::closest(const glm::vec3& p) const { return impl_->hit(p, impl_->query(p)); }
+
+ClosestHit SkinQuery::closest(const glm::vec3& p, bool& is_inside) const {
+  const Impl::Result r = impl_->query(p);
+  const ClosestHit h = impl_->hit(p, r);
+  is_inside = impl_->is_inside(p, r, h);
+  return h;
+}
+
+bool SkinQuery::inside(const glm::vec3& p) const {
+  bool in = false;
+  closest(p, in);
+  return in;
+}
+
+float SkinQuery::signed_distance(const glm::vec3& p) const {
+  bool in = false;
+  const ClosestHit h = closest(p, in);
+  return in ? -h.distance : h.distance;
+}
+
+bool SkinQuery::closed() const { return impl_->closed; }
+
+std::size_t SkinQuery::triangle_count() const { return impl_->triangle_edges.size(); }
+
+FEATHERS_NAMESPACE_END
+}  // namespace feathers

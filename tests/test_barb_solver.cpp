@@ -1,0 +1,191 @@
+// The barb solver keeps control barbs out of the skin, checked against brute
+// force signed distance over every triangle.
+#include "feathers/barb_solver.h"
+
+#include "fixtures.h"
+#include "skin_shapes.h"
+
+#include <gtest/gtest.h>
+
+#include <glm/geometric.hpp>
+
+#include <cmath>
+#include <cstring>
+
+namespace {
+
+using namespace feathers;
+using feathers::test::reference_signed_distance;
+using feathers::test::uv_sphere;
+
+constexpr float kRadius = 1.0f;
+
+// A unit vector perpendicular to n.
+glm::vec3 perpendicular(const glm::vec3& n) {
+  const glm::vec3 a = std::fabs(n.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0);
+  return glm::normalize(glm::cross(n, a));
+}
+
+// A feather rooted on a sphere of kRadius at the origin, where the outward
+// normal is `facing`. `dip` > 0 points the control barbs (and the end of the
+// rachis) into the sphere, < 0 away from it. Two poses, the second turned a
+// little about the normal.
+Feather feather_on_sphere(const glm::vec3& facing, float dip, float rachis_dip) {
+  Feather f;
+  f.id = 42;
+  const glm::vec3 n = glm::normalize(facing);
+  const glm::vec3 root = n * kRadius;
+  for (int pose = 0; pose < 2; ++pose) {
+    glm::vec3 t = perpendicular(n);
+    const glm::vec3 b0 = glm::cross(n, t);
+    t = glm::normalize(t + 0.2f * float(pose) * b0);
+    const glm::vec3 b = glm::cross(n, t);
+    FeatherPose p;
+    p.skin_normal = n;
+    for (int i = 0; i < 4; ++i)
+      p.rachis[std::size_t(i)] = root + 0.01f * n + float(i) * (0.2f * t - rachis_dip * n);
+    for (int side = 0; side < 2; ++side) {
+      f.params[std::size_t(side)].count = 4;
+      const glm::vec3 out = side == kLeft ? -b : b;
+      for (int k = 0; k < 4; ++k) {
+        f.params[std::size_t(side)].t[std::size_t(k)] = kDefaultControlParams[std::size_t(k)];
+        const glm::vec3 at = bezier_de_casteljau(p.rachis, kDefaultControlParams[std::size_t(k)]);
+        const glm::vec3 dir = glm::normalize(out + 0.3f * t - dip * n);
+        for (int i = 0; i < 4; ++i)
+          p.barbs[std::size_t(side)][std::size_t(k)][std::size_t(i)] = at + (0.1f * float(i)) * dir;
+      }
+    }
+    f.poses.push_back(p);
+  }
+  return f;
+}
+
+std::size_t brute_inside_barb_cvs(const Mesh& m, const Feather& f) {
+  std::size_t n = 0;
+  for (const FeatherPose& p : f.poses)
+    for (int s = 0; s < 2; ++s)
+      for (int k = 0; k < f.params[std::size_t(s)].count; ++k)
+        for (std::size_t i = 1; i < 4; ++i)
+          if (feathers::test::convex_margin(m, p.barbs[std::size_t(s)][std::size_t(k)][i]) < 0.0) ++n;
+  return n;
+}
+
+std::size_t brute_inside_rachis_cvs(const Mesh& m, const Feather& f) {
+  std::size_t n = 0;
+  for (const FeatherPose& p : f.poses)
+    for (std::size_t i = 1; i < 4; ++i)
+      if (feathers::test::convex_margin(m, p.rachis[i]) < 0.0) ++n;
+  return n;
+}
+
+class BarbSolverFacing : public ::testing::TestWithParam<glm::vec3> {};
+
+TEST_P(BarbSolverFacing, PushesBarbsGrownIntoTheSkinOut) {
+  const Mesh m = uv_sphere(kRadius, 48, 24);
+  const SkinQuery skin(m, m.points, vertex_normals(m, m.points));
+  const float offset = 0.02f;
+  const Feather before = feather_on_sphere(GetParam(), 0.8f, 0.1f);
+  const std::size_t inside_before = brute_inside_barb_cvs(m, before);
+  const std::size_t rachis_inside = brute_inside_rachis_cvs(m, before);
+  ASSERT_GT(inside_before, 20u);
+  ASSERT_GT(rachis_inside, 0u);
+  EXPECT_EQ(count_cvs_inside(before, skin), inside_before);
+
+  Feather f = before;
+  const BarbSolverStats stats = solve_barbs(f, skin, offset);
+
+  std::size_t moved = 0;
+  for (std::size_t pose = 0; pose < f.poses.size(); ++pose) {
+    const FeatherPose& a = before.poses[pose];
+    const FeatherPose& b = f.poses[pose];
+    EXPECT_EQ(std::memcmp(&a.rachis, &b.rachis, sizeof(Cubic3)), 0);
+    EXPECT_EQ(a.skin_normal, b.skin_normal);
+    for (std::size_t s = 0; s < 2; ++s)
+      for (std::size_t k = 0; k < 4; ++k) {
+        EXPECT_EQ(std::memcmp(&a.barbs[s][k][0], &b.barbs[s][k][0], sizeof(glm::vec3)), 0);
+        for (std::size_t i = 1; i < 4; ++i) {
+          const double sd = reference_signed_distance(m, b.barbs[s][k][i]);
+          EXPECT_GE(sd, offset - 1e-6) << pose << " " << s << " " << k << " " << i;
+          if (a.barbs[s][k][i] != b.barbs[s][k][i]) ++moved;
+        }
+      }
+  }
+  EXPECT_EQ(stats.cvs, 2u * 2u * 4u * 3u);
+  EXPECT_EQ(stats.inside_before, inside_before);
+  EXPECT_EQ(stats.inside_after, 0u);
+  EXPECT_EQ(count_cvs_inside(f, skin), 0u);
+  EXPECT_EQ(stats.moved, moved);
+  EXPECT_GE(stats.moved, stats.inside_before);
+  EXPECT_EQ(stats.rachis_cvs, 2u * 3u);
+  EXPECT_EQ(stats.rachis_inside, rachis_inside);
+
+  // Solved once, a second pass changes nothing.
+  Feather again = f;
+  const BarbSolverStats second = solve_barbs(again, skin, offset);
+  EXPECT_EQ(second.moved, 0u);
+  EXPECT_EQ(std::memcmp(again.poses.data(), f.poses.data(), sizeof(FeatherPose) * f.poses.size()), 0);
+}
+
+TEST_P(BarbSolverFacing, LeavesAFeatherOutsideUntouched) {
+  const Mesh m = uv_sphere(kRadius, 48, 24);
+  const SkinQuery skin(m, m.points, vertex_normals(m, m.points));
+  const Feather before = feather_on_sphere(GetParam(), -0.5f, -0.2f);
+  Feather f = before;
+  const BarbSolverStats stats = solve_barbs(f, skin, 0.005f);
+  ASSERT_EQ(f.poses.size(), before.poses.size());
+  EXPECT_EQ(std::memcmp(f.poses.data(), before.poses.data(), sizeof(FeatherPose) * f.poses.size()), 0);
+  EXPECT_EQ(stats.cvs, 48u);
+  EXPECT_EQ(stats.inside_before, 0u);
+  EXPECT_EQ(stats.inside_after, 0u);
+  EXPECT_EQ(stats.moved, 0u);
+  EXPECT_EQ(stats.rachis_inside, 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Facings, BarbSolverFacing,
+                         ::testing::Values(glm::vec3(-1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(0, 0, -1),
+                                           glm::vec3(0.6f, -0.48f, 0.64f)));
+
+// On a flat face, the part of a barb past a pushed CV moves rigidly with it.
+TEST(BarbSolver, CarriesTheOuterBarbWithAPushedCv) {
+  const Mesh m = feathers::test::grid_cube(1.0f, 8);
+  const SkinQuery skin(m, m.points, vertex_normals(m, m.points));
+  Feather f;
+  f.params[0].count = 2;
+  f.params[0].t = {0.2f, 1.0f};
+  f.params[1].count = 2;
+  f.params[1].t = {0.2f, 1.0f};
+  FeatherPose p;
+  p.skin_normal = {0, 0, 1};
+  p.rachis = {glm::vec3(0.0f, 0.0f, 1.01f), glm::vec3(0.1f, 0.0f, 1.05f), glm::vec3(0.2f, 0.0f, 1.1f),
+              glm::vec3(0.3f, 0.0f, 1.1f)};
+  for (auto& side : p.barbs)
+    for (auto& barb : side)
+      barb = {glm::vec3(0.05f, 0.0f, 1.01f), glm::vec3(0.1f, 0.05f, 0.98f), glm::vec3(0.15f, 0.1f, 1.03f),
+              glm::vec3(0.2f, 0.15f, 1.2f)};
+  f.poses.push_back(p);
+  const Feather before = f;
+  const float offset = 0.01f;
+  const BarbSolverStats stats = solve_barbs(f, skin, offset);
+  EXPECT_EQ(stats.inside_before, 4u);  // CV 1 of each control barb
+  EXPECT_EQ(stats.moved, 12u);         // and the CVs past it, carried
+  for (std::size_t s = 0; s < 2; ++s)
+    for (std::size_t k = 0; k < 2; ++k) {
+      const Cubic3& a = before.poses[0].barbs[s][k];
+      const Cubic3& b = f.poses[0].barbs[s][k];
+      EXPECT_EQ(b[0], a[0]);
+      EXPECT_NEAR(b[1].z, 1.0f + offset, 1e-5f);
+      EXPECT_NEAR(b[1].x, a[1].x, 1e-6f);
+      EXPECT_NEAR(b[1].y, a[1].y, 1e-6f);
+      EXPECT_LT(glm::length((b[2] - b[1]) - (a[2] - a[1])), 1e-5f);
+      EXPECT_LT(glm::length((b[3] - b[2]) - (a[3] - a[2])), 1e-5f);
+    }
+}
+
+TEST(BarbSolver, RefusesANonFiniteOffset) {
+  const Mesh m = uv_sphere(kRadius, 8, 4);
+  const SkinQuery skin(m, m.points, vertex_normals(m, m.points));
+  Feather f = feather_on_sphere({0, 1, 0}, 0.5f, 0.0f);
+  EXPECT_THROW(solve_barbs(f, skin, std::nanf("")), std::invalid_argument);
+}
+
+}  // namespace

@@ -1,0 +1,344 @@
+// SkinQuery against brute force over all triangles and against analytic
+// inside-ness of a sphere and a cube.
+#include "feathers/skin_query.h"
+
+#include "fixtures.h"
+#include "skin_shapes.h"
+
+#include <gtest/gtest.h>
+
+#include <glm/geometric.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+namespace {
+
+using namespace feathers;
+using feathers::test::convex_margin;
+using feathers::test::grid_cube;
+using feathers::test::reference_closest;
+using feathers::test::uv_sphere;
+
+SkinQuery make_query(const Mesh& m, SkinQuery::Build build = SkinQuery::Build::kRefittable) {
+  return SkinQuery(m, m.points, vertex_normals(m, m.points), build);
+}
+
+// Random points near the surface (within 0.05), far from it and inside.
+std::vector<glm::vec3> sample_points(std::mt19937& rng, float size, int count) {
+  std::vector<glm::vec3> pts;
+  for (int i = 0; i < count; ++i) {
+    const glm::vec3 dir = feathers::test::random_unit(rng);
+    switch (i % 3) {
+      case 0: pts.push_back(dir * (size + feathers::test::uniform(rng, -0.05f, 0.05f))); break;
+      case 1: pts.push_back(dir * feathers::test::uniform(rng, 2.0f * size, 10.0f * size)); break;
+      default: pts.push_back(dir * feathers::test::uniform(rng, 0.0f, size)); break;
+    }
+  }
+  return pts;
+}
+
+void expect_matches_brute_force(const Mesh& m, const SkinQuery& q, const std::vector<glm::vec3>& pts) {
+  for (const glm::vec3& p : pts) {
+    const ClosestHit h = q.closest(p);
+    const feathers::test::Reference r = reference_closest(m, p);
+    const double tol = 1e-5 * (1.0 + r.distance);
+    ASSERT_NEAR(h.distance, r.distance, tol) << p.x << " " << p.y << " " << p.z;
+    EXPECT_NEAR(glm::length(p - h.point), h.distance, tol);
+    // The point is on its triangle at its barycentrics.
+    ASSERT_GE(h.triangle, 0);
+    const glm::ivec3 t = m.triangles[std::size_t(h.triangle)];
+    EXPECT_NEAR(h.barycentric.x + h.barycentric.y + h.barycentric.z, 1.0f, 1e-5f);
+    EXPECT_GE(std::min({h.barycentric.x, h.barycentric.y, h.barycentric.z}), -1e-6f);
+    const glm::vec3 on = h.barycentric.x * m.points[std::size_t(t.x)] +
+                         h.barycentric.y * m.points[std::size_t(t.y)] +
+                         h.barycentric.z * m.points[std::size_t(t.z)];
+    EXPECT_LT(glm::length(on - h.point), 1e-5f);
+    EXPECT_NEAR(glm::length(h.normal), 1.0f, 1e-5f);
+    // Unless two triangles tie, the closest point is the reference's.
+    if (r.distance > 1e-3) {
+      EXPECT_LT(glm::length(glm::dvec3(h.point) - r.point), 1e-3 * (1.0 + r.distance));
+    }
+  }
+}
+
+TEST(SkinQueryClosest, SphereMatchesBruteForce) {
+  const Mesh m = uv_sphere(1.0f, 24, 12);
+  const SkinQuery q = make_query(m);
+  EXPECT_TRUE(q.closed());
+  EXPECT_EQ(q.triangle_count(), m.triangles.size());
+  std::mt19937 rng(7);
+  expect_matches_brute_force(m, q, sample_points(rng, 1.0f, 3000));
+}
+
+TEST(SkinQueryClosest, CubeMatchesBruteForce) {
+  const Mesh m = grid_cube(1.0f, 3);
+  const SkinQuery q = make_query(m, SkinQuery::Build::kFresh);
+  EXPECT_TRUE(q.closed());
+  std::mt19937 rng(11);
+  expect_matches_brute_force(m, q, sample_points(rng, 1.2f, 3000));
+}
+
+TEST(SkinQueryClosest, SmoothNormalOfASphereIsRadial) {
+  const Mesh m = uv_sphere(2.0f, 64, 32);
+  const SkinQuery q = make_query(m);
+  std::mt19937 rng(3);
+  for (int i = 0; i < 500; ++i) {
+    const glm::vec3 d = feathers::test::random_unit(rng);
+    const ClosestHit h = q.closest(d * feathers::test::uniform(rng, 0.5f, 4.0f));
+    EXPECT_GT(glm::dot(h.normal, glm::normalize(h.point)), 0.999f);
+  }
+}
+
+TEST(SkinQueryInside, SphereAgainstAnalyticAndPolyhedron) {
+  const float r = 1.5f;
+  const Mesh m = uv_sphere(r, 32, 16);
+  const SkinQuery q = make_query(m);
+  std::mt19937 rng(5);
+  int checked = 0;
+  for (int i = 0; i < 4000; ++i) {
+    const glm::vec3 p = feathers::test::random_unit(rng) * feathers::test::uniform(rng, 0.0f, 2.0f * r);
+    const float len = glm::length(p);
+    // Away from the band between the inscribed polyhedron and the sphere,
+    // the analytic sphere decides.
+    if (len < 0.98f * r) {
+      EXPECT_TRUE(q.inside(p)) << len;
+    }
+    if (len > 1.001f * r) {
+      EXPECT_FALSE(q.inside(p)) << len;
+    }
+    const double margin = convex_margin(m, p);
+    if (std::fabs(margin) > 1e-6) {
+      EXPECT_EQ(q.inside(p), margin < 0.0);
+      EXPECT_NEAR(q.signed_distance(p), margin < 0.0 ? -reference_closest(m, p).distance
+                                                     : reference_closest(m, p).distance,
+                  1e-5);
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 3900);
+}
+
+// Points a hair off faces, edges and vertices of the polyhedron, in random
+// directions: the reference is the half-space test of the convex mesh.
+TEST(SkinQueryInside, SphereNearFacesEdgesAndVertices) {
+  const Mesh m = uv_sphere(1.0f, 20, 10);
+  const SkinQuery q = make_query(m);
+  std::mt19937 rng(9);
+  int checked = 0;
+  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+    const glm::ivec3 tri = m.triangles[t];
+    const glm::vec3 a = m.points[std::size_t(tri.x)], b = m.points[std::size_t(tri.y)],
+                    c = m.points[std::size_t(tri.z)];
+    const glm::vec3 sites[3] = {(a + b + c) / 3.0f, 0.5f * (a + b), a};
+    for (const glm::vec3& s : sites)
+      for (float eps : {1e-4f, 1e-3f, 1e-2f})
+        for (int k = 0; k < 2; ++k) {
+          const glm::vec3 p = s + eps * feathers::test::random_unit(rng);
+          const double margin = convex_margin(m, p);
+          if (std::fabs(margin) < 1e-6) continue;
+          EXPECT_EQ(q.inside(p), margin < 0.0) << t << " " << eps;
+          ++checked;
+        }
+  }
+  EXPECT_GT(checked, int(m.triangles.size()) * 15);
+}
+
+TEST(SkinQueryInside, CubeAgainstAnalyticNearFacesEdgesAndVertices) {
+  const Mesh m = grid_cube(1.0f, 4);
+  const SkinQuery q = make_query(m);
+  std::mt19937 rng(13);
+  auto analytic = [](const glm::vec3& p) {
+    return std::max({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)}) < 1.0f;
+  };
+  int checked = 0;
+  auto check = [&](const glm::vec3& p) {
+    EXPECT_EQ(q.inside(p), analytic(p)) << p.x << " " << p.y << " " << p.z;
+    ++checked;
+  };
+  for (int i = 0; i < 3000; ++i) {
+    const float e = std::pow(10.0f, feathers::test::uniform(rng, -4.0f, -1.0f));
+    auto jitter = [&] { return 1.0f + (feathers::test::coin(rng) ? e : -e) * feathers::test::uniform(rng, 0.1f, 1.0f); };
+    auto sign = [&] { return feathers::test::coin(rng) ? 1.0f : -1.0f; };
+    const float free_coord = feathers::test::uniform(rng, -0.99f, 0.99f);
+    // Near a vertex, an edge, a face; anywhere in and around.
+    check({sign() * jitter(), sign() * jitter(), sign() * jitter()});
+    check({sign() * jitter(), sign() * jitter(), free_coord});
+    check({free_coord, sign() * jitter(), feathers::test::uniform(rng, -0.99f, 0.99f)});
+    check(feathers::test::random_point(rng, 2.0f));
+  }
+  EXPECT_EQ(checked, 12000);
+  // Exactly on the surface is not inside; the centre is.
+  EXPECT_FALSE(q.inside({1.0f, 0.3f, -0.2f}));
+  EXPECT_FALSE(q.inside({1.0f, 1.0f, 1.0f}));
+  EXPECT_TRUE(q.inside({0.0f, 0.0f, 0.0f}));
+  EXPECT_FLOAT_EQ(q.signed_distance({0.0f, 0.0f, 0.0f}), -1.0f);
+  EXPECT_FLOAT_EQ(q.signed_distance({2.0f, 0.0f, 0.0f}), 1.0f);
+  EXPECT_NEAR(q.signed_distance({2.0f, 2.0f, 2.0f}), std::sqrt(3.0f), 1e-6f);
+}
+
+// A concave solid (an L of three voxels and a step on top), where the smooth
+// normal misleads near the inner edges and corners and the pseudonormals do not.
+TEST(SkinQueryInside, ConcaveVoxelsAgainstAnalytic) {
+  const std::vector<glm::ivec3> voxels = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  const Mesh m = feathers::test::voxel_mesh(voxels);
+  const SkinQuery q = make_query(m);
+  ASSERT_TRUE(q.closed());
+  auto analytic = [&](const glm::vec3& p) {
+    for (const glm::ivec3& v : voxels)
+      if (p.x > float(v.x) && p.x < float(v.x + 1) && p.y > float(v.y) && p.y < float(v.y + 1) &&
+          p.z > float(v.z) && p.z < float(v.z + 1))
+        return true;
+    // On an inner face between two voxels.
+    for (const glm::ivec3& v : voxels)
+      if (p.x >= float(v.x) && p.x <= float(v.x + 1) && p.y >= float(v.y) && p.y <= float(v.y + 1) &&
+          p.z >= float(v.z) && p.z <= float(v.z + 1)) {
+        bool boundary = false;
+        for (int k = 0; k < 3; ++k)
+          if (p[k] == float(v[k]) || p[k] == float(v[k] + 1)) boundary = true;
+        if (!boundary) return true;
+      }
+    return false;
+  };
+  std::mt19937 rng(29);
+  int checked = 0;
+  for (int i = 0; i < 6000; ++i) {
+    // Near a lattice point, a lattice edge, or anywhere around.
+    const glm::vec3 lattice(float(feathers::test::uniform_int(rng, 0, 2)), float(feathers::test::uniform_int(rng, 0, 2)),
+                            float(feathers::test::uniform_int(rng, 0, 2)));
+    const float e = std::pow(10.0f, feathers::test::uniform(rng, -4.0f, -1.0f));
+    glm::vec3 p;
+    switch (i % 3) {
+      case 0: p = lattice + e * feathers::test::random_unit(rng); break;
+      case 1: {
+        p = lattice + e * feathers::test::random_unit(rng);
+        p[feathers::test::uniform_int(rng, 0, 2)] += feathers::test::uniform(rng, 0.02f, 0.98f);
+        break;
+      }
+      default: p = feathers::test::random_point(rng, 1.5f) + glm::vec3(1.0f); break;
+    }
+    // Skip points within rounding of a lattice plane.
+    bool on_plane = false;
+    for (int k = 0; k < 3; ++k) on_plane |= std::fabs(p[k] - std::round(p[k])) < 1e-6f;
+    if (on_plane) continue;
+    EXPECT_EQ(q.inside(p), analytic(p)) << p.x << " " << p.y << " " << p.z;
+    ++checked;
+  }
+  EXPECT_GT(checked, 5900);
+  std::mt19937 rng2(31);
+  std::vector<glm::vec3> pts;
+  for (int i = 0; i < 1000; ++i) pts.push_back(feathers::test::random_point(rng2, 1.5f) + glm::vec3(1.0f));
+  expect_matches_brute_force(m, q, pts);
+}
+
+TEST(SkinQueryInside, OpenMeshFallsBackToTheSmoothNormal) {
+  Mesh m = uv_sphere(1.0f, 16, 8);
+  m.triangles.resize(m.triangles.size() - 16);  // no south cap
+  const SkinQuery q = SkinQuery(m, m.points, vertex_normals(m, m.points));
+  EXPECT_FALSE(q.closed());
+  EXPECT_TRUE(q.inside({0.0f, 0.5f, 0.0f}));
+  EXPECT_FALSE(q.inside({0.0f, 1.5f, 0.0f}));
+  EXPECT_FALSE(q.inside({1.2f, -0.8f, 0.0f}));
+}
+
+TEST(SkinQuery, SameAnswersFromEveryBvhAndFourThreads) {
+  const Mesh m = grid_cube(1.0f, 6);
+  const SkinQuery fresh = make_query(m, SkinQuery::Build::kFresh);
+  const SkinQuery refit = make_query(m, SkinQuery::Build::kRefittable);
+  std::mt19937 rng(17);
+  std::vector<glm::vec3> pts = sample_points(rng, 1.0f, 4000);
+  pts.push_back(glm::vec3(0.0f));  // six faces tie
+  pts.push_back({0.5f, 0.5f, 0.0f});
+  struct Answer {
+    ClosestHit hit;
+    bool in;
+  };
+  auto answers = [&](const SkinQuery& q) {
+    std::vector<Answer> out(pts.size());
+    for (std::size_t i = 0; i < pts.size(); ++i) out[i].hit = q.closest(pts[i], out[i].in);
+    return out;
+  };
+  auto same = [](const Answer& a, const Answer& b) {
+    return a.in == b.in && a.hit.triangle == b.hit.triangle &&
+           std::memcmp(&a.hit.point, &b.hit.point, sizeof(glm::vec3)) == 0 &&
+           std::memcmp(&a.hit.normal, &b.hit.normal, sizeof(glm::vec3)) == 0 &&
+           std::memcmp(&a.hit.barycentric, &b.hit.barycentric, sizeof(glm::vec3)) == 0 &&
+           std::memcmp(&a.hit.distance, &b.hit.distance, sizeof(float)) == 0;
+  };
+  const std::vector<Answer> serial = answers(fresh);
+  const std::vector<Answer> other = answers(refit);
+  for (std::size_t i = 0; i < pts.size(); ++i) ASSERT_TRUE(same(serial[i], other[i])) << i;
+
+  std::vector<std::vector<Answer>> threaded(4);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] { threaded[std::size_t(t)] = answers(t % 2 ? refit : fresh); });
+  for (std::thread& t : threads) t.join();
+  for (const std::vector<Answer>& a : threaded)
+    for (std::size_t i = 0; i < pts.size(); ++i) ASSERT_TRUE(same(serial[i], a[i])) << i;
+}
+
+TEST(SkinQuery, RefitMatchesAFreshBuild) {
+  const Mesh m = uv_sphere(1.0f, 40, 20);
+  SkinQuery q = make_query(m);
+  std::vector<glm::vec3> moved = m.points;
+  for (glm::vec3& p : moved) p = glm::vec3(1.5f * p.x, 0.7f * p.y, p.z) + glm::vec3(0.3f, -0.2f, 1.0f);
+  const std::vector<glm::vec3> normals = vertex_normals(m, moved);
+  q.refit(moved, normals);
+  Mesh m2 = m;
+  m2.points = moved;
+  for (SkinQuery::Build b : {SkinQuery::Build::kFresh, SkinQuery::Build::kRefittable}) {
+    SkinQuery fresh(m2, moved, normals, b);
+    std::mt19937 rng(19);
+    for (int i = 0; i < 1000; ++i) {
+      const glm::vec3 p = feathers::test::random_point(rng, 3.0f);
+      bool a = false, c = false;
+      const ClosestHit h1 = q.closest(p, a), h2 = fresh.closest(p, c);
+      ASSERT_EQ(h1.triangle, h2.triangle);
+      ASSERT_EQ(h1.distance, h2.distance);
+      ASSERT_EQ(a, c);
+    }
+  }
+  expect_matches_brute_force(m2, q, {glm::vec3(0.3f, -0.2f, 1.0f), glm::vec3(3, 0, 0), glm::vec3(0, 0, 1.5f)});
+}
+
+TEST(SkinQuery, HundredThousandTriangles) {
+  const Mesh m = uv_sphere(1.0f, 250, 201);
+  ASSERT_EQ(m.triangles.size(), 100000u);
+  const SkinQuery q = make_query(m);
+  EXPECT_TRUE(q.closed());
+  std::mt19937 rng(23);
+  for (int i = 0; i < 2000; ++i) {
+    const glm::vec3 d = feathers::test::random_unit(rng);
+    const float len = feathers::test::uniform(rng, 0.0f, 3.0f);
+    const ClosestHit h = q.closest(d * len);
+    EXPECT_NEAR(h.distance, std::fabs(len - 1.0f), 2e-4f);
+    if (std::fabs(len - 1.0f) > 1e-3f) {
+      EXPECT_EQ(q.inside(d * len), len < 1.0f);
+    }
+  }
+  // A few against brute force.
+  expect_matches_brute_force(m, q, sample_points(rng, 1.0f, 30));
+}
+
+TEST(SkinQuery, RefusesBadInput) {
+  const Mesh m = uv_sphere(1.0f, 8, 4);
+  const std::vector<glm::vec3> n = vertex_normals(m, m.points);
+  std::vector<glm::vec3> short_points(m.points.begin(), m.points.end() - 1);
+  EXPECT_THROW(SkinQuery(m, short_points, n), std::invalid_argument);
+  Mesh bad = m;
+  bad.triangles[3].y = int(m.points.size());
+  EXPECT_THROW(SkinQuery(bad, m.points, n), std::invalid_argument);
+  Mesh empty;
+  EXPECT_THROW(SkinQuery(empty, {}, {}), std::invalid_argument);
+  std::vector<glm::vec3> nan_points = m.points;
+  nan_points[2].x = std::nanf("");
+  EXPECT_THROW(SkinQuery(m, nan_points, n), std::invalid_argument);
+  const SkinQuery q = make_query(m);
+  EXPECT_THROW(q.closest(glm::vec3(std::numeric_limits<float>::infinity(), 0, 0)), std::invalid_argument);
+}
+
+}  // namespace
