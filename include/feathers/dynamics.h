@@ -1,0 +1,193 @@
+// Rachis dynamics: each rachis is a short chain of particles pinned at its
+// follicle and pulled toward the groomed (rest-shaped) rachis of the frame,
+// simulated by position-based dynamics with sub-steps. Plus a versioned state
+// cache, so that frames simulated once in order can be generated later in any
+// order, and a temporal-coherence helper for the follicle frame.
+//
+// Units: lengths and positions in scene units, times in seconds (so gravity
+// and wind are accelerations in scene units per second squared). Everything is
+// deterministic: fixed iteration order, no threads, no global random state;
+// the same inputs give bit-identical results.
+#pragma once
+
+#include "feathers/bezier.h"
+
+#include <glm/vec3.hpp>
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+namespace feathers {
+FEATHERS_NAMESPACE_BEGIN
+
+/// Settings of the simulation. The constructor of RachisDynamics refuses
+/// (std::invalid_argument) values outside the ranges below.
+struct DynamicsSettings {
+  /// When false, step() puts every chain at rest on its target.
+  bool enabled = true;
+  /// Particles per chain, root included: 2 .. RachisDynamics::kMaxParticles.
+  int particles = 4;
+  /// Sub-steps per step(): 1 .. RachisDynamics::kMaxSubsteps.
+  int substeps = 8;
+  /// Fraction in [0, 1] of a particle's velocity relative to its root lost
+  /// over every 1/frame_rate seconds (independent of dt and sub-steps).
+  float damping = 0.1f;
+  /// Acceleration of gravity, scene units / s^2.
+  glm::vec3 gravity{0, -9.8f, 0};
+  /// Direction of the wind (normalised internally; zero means no wind).
+  glm::vec3 wind_direction{1, 0, 0};
+  /// Acceleration of the wind along its direction, scene units / s^2 (>= 0).
+  float wind_strength = 0;
+  /// Amplitude (>= 0, relative to wind_strength) of the gusts: a smooth
+  /// vector noise in space and time, each component in [-1, 1], added to
+  /// the wind direction. Its waves have wavelengths of about 4 to 12 scene
+  /// units and periods of about 2 to 6 seconds; their directions, speeds and
+  /// phases come from `seed`. Sampled once per particle per step (where the
+  /// particle starts, at the middle of the step), as the wind changes over
+  /// seconds rather than sub-steps.
+  float wind_turbulence = 0;
+  /// Frames per second (> 0): the unit of time of `damping`, and what a
+  /// caller stepping one frame passes as dt = 1 / frame_rate.
+  float frame_rate = 24;
+  /// Seed of the turbulence.
+  std::uint64_t seed = 1;
+};
+
+/// The state of every rachis chain, per follicle id.
+///
+/// Invariants after step(): size() chains, in the order of the ids given;
+/// each chain has settings().particles particles, the root particle exactly
+/// at its target's root, consecutive particles exactly (up to round-off) at
+/// the distances of the goals; every position and velocity finite.
+class RachisDynamics {
+ public:
+  static constexpr int kMaxParticles = 64;
+  static constexpr int kMaxSubsteps = 1000;
+  /// Version of the state cache format written by save().
+  static constexpr std::uint32_t kCacheVersion = 1;
+  /// Largest displacement of a particle relative to its root in one
+  /// sub-step, and largest relative speed times the sub-step, as a fraction
+  /// of its segment's length: keeps a jerk of the skin from exploding.
+  static constexpr float kMaxStepFraction = 0.5f;
+  static constexpr std::size_t npos = std::size_t(-1);
+
+  explicit RachisDynamics(const DynamicsSettings& settings = DynamicsSettings());
+
+  /// Advance every chain by dt seconds (> 0) to the targets of the new
+  /// frame. ids, target_rachises and stiffness have one entry per follicle
+  /// (ids unique; stiffness in [0, 1]: 1 follows the target rigidly, 0 hangs
+  /// freely; in between the goal spring has a natural frequency of
+  /// 2 Hz * s / (1 - s)). Over the step the goals move linearly from the
+  /// previous targets to the new ones. A follicle seen for the first time
+  /// starts at rest on its target; one no longer listed is forgotten.
+  /// Throws std::invalid_argument on mismatched sizes, duplicate ids, a bad
+  /// dt or stiffness, or a non-finite target (naming the index and id).
+  void step(const std::vector<std::uint64_t>& ids, const std::vector<Cubic3>& target_rachises,
+            const std::vector<float>& stiffness, float dt);
+
+  /// The simulated rachis of chain i (i < size()): a cubic Bezier fitted to
+  /// the particles by least squares with fixed ends (root exactly at the
+  /// follicle point, tip at the last particle), each particle at the
+  /// parameter of its goal on the target, with a weak pull of the inner
+  /// control points toward the target's handles turned and scaled with the
+  /// chord (what decides them for 2 or 3 particles). A chain at rest on a
+  /// target gives back that target up to round-off.
+  Cubic3 rachis(std::size_t i) const;
+
+  std::size_t size() const { return ids_.size(); }
+  const std::vector<std::uint64_t>& ids() const { return ids_; }
+  /// Index of the chain of a follicle id, or npos.
+  std::size_t find(std::uint64_t id) const;
+
+  /// Particle k (0 = root) of chain i: position, velocity, goal (the point
+  /// of the last target at equal arc length k / (particles - 1)), and the
+  /// target of the last step.
+  const glm::vec3& position(std::size_t i, int k) const { return x_[at(i, k)]; }
+  const glm::vec3& velocity(std::size_t i, int k) const { return v_[at(i, k)]; }
+  const glm::vec3& goal(std::size_t i, int k) const { return goal_[at(i, k)]; }
+  const Cubic3& target(std::size_t i) const { return targets_[i]; }
+
+  /// Stiffness (per unit mass) of the goal spring, 1/s^2, for a feather
+  /// stiffness s in [0, 1]; infinite at s = 1.
+  static double goal_spring(float stiffness);
+
+  const DynamicsSettings& settings() const { return settings_; }
+  /// Seconds simulated so far (the time of the turbulence).
+  double time() const { return time_; }
+  /// The number of the frame the state holds: step() adds one, set_frame()
+  /// names it (the caller's frame number, written by save()).
+  std::int64_t frame() const { return frame_; }
+  void set_frame(std::int64_t frame) { frame_ = frame; }
+
+  /// The wind acceleration at a point and time (scene units / s^2).
+  glm::vec3 wind(const glm::vec3& p, double t) const;
+
+  /// Write the whole state (settings, frame, time, per chain its id, target,
+  /// positions and velocities) to path, atomically (write_file_atomically).
+  /// Little-endian binary: magic "FTHRDYN1", version, particles, count,
+  /// frame, time, settings, chains, then an FNV-1a 64 checksum of all the
+  /// bytes before it. Throws InputError naming the file when writing fails.
+  void save(const std::string& path) const;
+
+  /// Read a state written by save(); stepping it on gives bit-identical
+  /// results to a run that never stopped. Throws InputError naming the file
+  /// and what is wrong: unreadable, too short, bad magic, wrong version,
+  /// invalid settings, truncated, trailing bytes, checksum mismatch,
+  /// non-finite data or duplicate ids.
+  static RachisDynamics load(const std::string& path);
+
+ private:
+  std::size_t at(std::size_t i, int k) const {
+    return i * std::size_t(settings_.particles) + std::size_t(k);
+  }
+  void derive_goals(std::size_t i);
+  glm::vec3 turbulence(const glm::vec3& p, double t) const;
+
+  DynamicsSettings settings_;
+  glm::vec3 wind_unit_{0.0f};
+  // The turbulence's waves: per component and wave, wave vector,
+  // angular frequency and phase.
+  struct Wave {
+    glm::vec3 k;
+    double omega, phase;
+  };
+  static constexpr int kWaves = 3;
+  Wave waves_[3][kWaves]{};
+
+  std::int64_t frame_ = 0;
+  double time_ = 0.0;
+  std::vector<std::uint64_t> ids_;
+  std::unordered_map<std::uint64_t, std::size_t> index_;
+  std::vector<Cubic3> targets_;
+  std::vector<glm::vec3> x_, v_;
+  // Derived from the targets (not saved): goal positions, goal parameters
+  // on the target, goal segment lengths (seg_[at(i, k)] is from k-1 to k).
+  std::vector<glm::vec3> goal_;
+  std::vector<float> param_, seg_;
+};
+
+/// The follicle tangent of this frame limited to turn at most
+/// max_turn_degrees (>= 0; 180 or more: no limit) about the unit normal from
+/// the previous frame's tangent, against flicking where the UV tangent
+/// changes fast. Both tangents are first projected perpendicular to the
+/// normal; the result is a unit vector perpendicular to the normal, the
+/// projected tangent itself when it turned less than the limit, else the
+/// projected previous tangent turned by the limit toward it. When the
+/// previous tangent is degenerate (zero, non-finite or along the normal) the
+/// projected tangent is returned; when the tangent is, the projected
+/// previous one. The caller recomputes bitangent = cross(normal, tangent).
+/// Throws std::invalid_argument on a negative or NaN limit.
+glm::vec3 coherent_tangent(const glm::vec3& previous_tangent, const glm::vec3& tangent,
+                           const glm::vec3& normal, float max_turn_degrees);
+
+/// The largest angle, in degrees, between the root directions (unit tangents
+/// at t = 0) of a[i] and b[i] over all i: how far any rachis root turned
+/// between two frames. 0 for empty lists; std::invalid_argument when the
+/// sizes differ.
+float max_turn_degrees_between(const std::vector<Cubic3>& a, const std::vector<Cubic3>& b);
+
+FEATHERS_NAMESPACE_END
+}  // namespace feathers
