@@ -18,3 +18,13 @@ target_link_libraries(bench_bezier PRIVATE feathers_core feathers_warnings bench
 add_executable(bench_ribgen bench_ribgen.cpp)
 target_link_libraries(bench_ribgen PRIVATE feathers_ribgen feathers_warnings benchmark::benchmark)
 target_compile_definitions(bench_ribgen PRIVATE FEATHERS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# bench_skin: SkinQuery build and refit of a 100,000-triangle sphere, and
+# closest-point queries per second.
+add_executable(bench_skin bench_skin.cpp)
+target_link_libraries(bench_skin PRIVATE feathers_ribgen feathers_warnings benchmark::benchmark)
+
+# bench_interpenetration: seconds per resolve_interpenetration of 10,000
+# feathers on a sphere.
+add_executable(bench_interpenetration bench_interpenetration.cpp)
+target_link_libraries(bench_interpenetration PRIVATE feathers_ribgen feathers_warnings benchmark::benchmark)

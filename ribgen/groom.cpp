@@ -597,7 +597,7 @@ Groom read_groom(const std::string& path) {
                {"version", "cache", "rest_frame", "frames", "name", "header", "format",
                 "pixel_samples", "shading_rate", "display", "camera", "lights", "skin",
                 "feather_surface", "group_size", "feathers_per_procedural", "shutter",
-                "motion_samples", "systems"});
+                "motion_samples", "solvers", "systems"});
   using K = const std::string&;
   read_cache(r, top, g);
   optional(top, "", "rest_frame",
@@ -662,6 +662,62 @@ Groom read_groom(const std::string& path) {
     if (!(s[1] >= s[0])) r.fail(k, "the shutter closes before it opens");
     g.shutter_open = s[0];
     g.shutter_close = s[1];
+  });
+  optional(top, "", "solvers", [&](const json& v, K k) {
+    SolverSettings& s = g.solvers;
+    r.object(v, k, {"barbs", "interpenetration", "coherence", "dynamics"});
+    optional(v, k, "barbs", [&](const json& x, K kk) {
+      r.object(x, kk, {"enabled", "offset"});
+      optional(x, kk, "enabled", [&](const json& y, K ky) { s.barbs = r.boolean(y, ky); });
+      optional(x, kk, "offset",
+               [&](const json& y, K ky) { s.skin_offset = r.real(y, ky, Range::within(0.0, 1.0)); });
+    });
+    optional(v, k, "interpenetration", [&](const json& x, K kk) {
+      r.object(x, kk, {"enabled", "distance", "iterations"});
+      optional(x, kk, "enabled",
+               [&](const json& y, K ky) { s.interpenetration = r.boolean(y, ky); });
+      optional(x, kk, "distance", [&](const json& y, K ky) {
+        s.interpenetration_distance = r.real(y, ky, Range::within(0.0, 1e15));
+      });
+      optional(x, kk, "iterations", [&](const json& y, K ky) {
+        s.interpenetration_iterations = r.int32(y, ky, 0, 1000);
+      });
+    });
+    optional(v, k, "coherence", [&](const json& x, K kk) {
+      r.object(x, kk, {"enabled", "max_turn"});
+      optional(x, kk, "enabled", [&](const json& y, K ky) { s.coherence = r.boolean(y, ky); });
+      optional(x, kk, "max_turn",
+               [&](const json& y, K ky) { s.max_turn = r.real(y, ky, Range::within(0.0, 180.0)); });
+    });
+    optional(v, k, "dynamics", [&](const json& x, K kk) {
+      DynamicsSettings& d = s.dynamics;
+      r.object(x, kk, {"enabled", "particles", "substeps", "damping", "gravity", "wind",
+                       "frame_rate", "seed"});
+      optional(x, kk, "enabled", [&](const json& y, K ky) { d.enabled = r.boolean(y, ky); });
+      optional(x, kk, "particles",
+               [&](const json& y, K ky) { d.particles = r.int32(y, ky, 2, RachisDynamics::kMaxParticles); });
+      optional(x, kk, "substeps",
+               [&](const json& y, K ky) { d.substeps = r.int32(y, ky, 1, RachisDynamics::kMaxSubsteps); });
+      optional(x, kk, "damping",
+               [&](const json& y, K ky) { d.damping = r.real(y, ky, Range::within(0.0, 1.0)); });
+      optional(x, kk, "gravity", [&](const json& y, K ky) { d.gravity = r.vec3(y, ky); });
+      optional(x, kk, "frame_rate",
+               [&](const json& y, K ky) { d.frame_rate = r.real(y, ky, Range::above(0.0)); });
+      optional(x, kk, "seed", [&](const json& y, K ky) {
+        d.seed = std::uint64_t(r.int32(y, ky, 0, std::numeric_limits<int>::max()));
+      });
+      optional(x, kk, "wind", [&](const json& y, K ky) {
+        r.object(y, ky, {"direction", "strength", "turbulence"});
+        optional(y, ky, "direction",
+                 [&](const json& z, K kz) { d.wind_direction = r.vec3(z, kz); });
+        optional(y, ky, "strength", [&](const json& z, K kz) {
+          d.wind_strength = r.real(z, kz, Range::at_least(0.0));
+        });
+        optional(y, ky, "turbulence", [&](const json& z, K kz) {
+          d.wind_turbulence = r.real(z, kz, Range::at_least(0.0));
+        });
+      });
+    });
   });
   optional(top, "", "motion_samples", [&](const json& v, K k) {
     g.motion_samples = r.int32(v, k, 1, Limits::kMaxMotionSamples);

@@ -3,6 +3,7 @@
 // key, its type and its default. Paths are relative to the groom file.
 #pragma once
 
+#include "feathers/dynamics.h"
 #include "feathers/input_error.h"
 #include "feathers/texture_map.h"
 #include "feathers/vane.h"
@@ -87,6 +88,18 @@ struct FeatherSystem {
   std::string pattern;  ///< pattern reference, kept for the pattern stage
 };
 
+/// The stages that make feathers behave; each can be switched off.
+struct SolverSettings {
+  bool barbs = true;           ///< keep control-barb CVs outside the skin
+  float skin_offset = 0.01f;   ///< how far outside, as a fraction of the rachis length
+  bool interpenetration = true;
+  float interpenetration_distance = 0.0f;  ///< scene units; 0: from the feathers' size
+  int interpenetration_iterations = 6;
+  bool coherence = true;       ///< limit how far a follicle's frame turns in one frame
+  float max_turn = 20.0f;      ///< degrees per frame
+  DynamicsSettings dynamics;   ///< dynamics.enabled switches the simulation
+};
+
 struct Light {
   std::string type = "distant";  ///< "distant", "point" or "ambient"
   glm::vec3 from{0.0f, 10.0f, -10.0f};
@@ -136,6 +149,8 @@ struct Groom {
   int motion_samples = 2;
 
   bool motion_blur() const { return shutter_close > shutter_open && motion_samples > 1; }
+
+  SolverSettings solvers;
 
   std::vector<FeatherSystem> systems;
 };
