@@ -692,7 +692,8 @@ Groom read_groom(const std::string& path) {
     optional(v, k, "dynamics", [&](const json& x, K kk) {
       DynamicsSettings& d = s.dynamics;
       r.object(x, kk, {"enabled", "particles", "substeps", "damping", "gravity", "wind",
-                       "frame_rate", "seed"});
+                       "frame_rate", "seed", "preroll"});
+      optional(x, kk, "preroll", [&](const json& y, K ky) { s.preroll = r.int32(y, ky, 0, 100000); });
       optional(x, kk, "enabled", [&](const json& y, K ky) { d.enabled = r.boolean(y, ky); });
       optional(x, kk, "particles",
                [&](const json& y, K ky) { d.particles = r.int32(y, ky, 2, RachisDynamics::kMaxParticles); });

@@ -93,7 +93,8 @@ GroomValues groom_values(const FeatherSystem& s, const glm::vec2& uv) {
   return v;
 }
 
-Feather groom_feather(const FeatherSystem& system, const Follicle& fol, const SkinFrame& skin) {
+Feather groom_feather(const FeatherSystem& system, const Follicle& fol, const SkinFrame& skin,
+                      const Cubic3* rachis) {
   const GroomValues v = groom_values(system, fol.uv);
   Feather f;
   f.id = fol.id;
@@ -104,7 +105,8 @@ Feather groom_feather(const FeatherSystem& system, const Follicle& fol, const Sk
   f.rachis_width_tip = v.rachis_width_tip * v.length;
   f.params[kLeft] = f.params[kRight] = vane_params(system.vane);
   FeatherPose pose;
-  pose.rachis = groom_rachis(skin, v.length, v.inclination, v.polar, v.curvature);
+  pose.rachis =
+      rachis ? *rachis : groom_rachis(skin, v.length, v.inclination, v.polar, v.curvature);
   // The vane is built with the skin normal rolled about the rachis; the
   // payload carries the true skin normal for shading.
   const glm::vec3 root_dir = bezier_unit_tangent(pose.rachis, 0.0f);

@@ -1,6 +1,11 @@
 #include "feathers/ribgen.h"
 
 #include "feathers/bake.h"
+#include "feathers/barb_solver.h"
+#include "feathers/dynamics.h"
+#include "feathers/frame_range.h"
+#include "feathers/interpenetration.h"
+#include "feathers/skin_query.h"
 #include "feathers/expand.h"
 #include "feathers/grooming.h"
 #include "feathers/output_file.h"
@@ -12,6 +17,9 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
 #include <chrono>
 #include <climits>
 #include <cstdio>
@@ -164,6 +172,65 @@ std::vector<glm::vec3> Generator::positions_at(int frame, float offset) const {
   return p0;
 }
 
+bool Generator::simulated() const {
+  return groom_.solvers.dynamics.enabled || groom_.solvers.coherence;
+}
+
+int Generator::simulation_start() const {
+  if (!groom_.frames.empty()) return parse_frame_range(groom_.frames).front();
+  return cache_->first_frame();
+}
+
+std::string Generator::state_file(int frame) const {
+  return options_.out_dir + "/" + groom_.name + ".dynamics/" + groom_.name + "." + pad4(frame) +
+         ".state";
+}
+
+void Generator::simulate(int first, int last, const std::function<void(int)>& on_frame) const {
+  const Mesh& mesh = cache_->rest();
+  const SolverSettings& solvers = groom_.solvers;
+  RachisDynamics dynamics(solvers.dynamics);
+  std::vector<std::uint64_t> ids;
+  std::vector<Cubic3> targets;
+  std::vector<float> stiffness;
+  std::vector<glm::vec3> tangents;  // the coherent tangents of the last frame
+  std::error_code ec;
+  std::filesystem::create_directories(options_.out_dir + "/" + groom_.name + ".dynamics", ec);
+  if (ec) throw InputError(options_.out_dir + ": cannot create the dynamics folder: " + ec.message());
+  for (int frame = first; frame <= last; ++frame) {
+    const std::vector<glm::vec3> points = cache_->positions(frame);
+    const std::vector<glm::vec3> normals = vertex_normals(mesh, points);
+    ids.clear();
+    targets.clear();
+    stiffness.clear();
+    std::size_t n = 0;
+    for (const System& sys : systems_) {
+      for (const Follicle& fol : sys.follicles) {
+        SkinFrame skin = skin_frame(mesh, points, normals, fol);
+        if (solvers.coherence) {
+          // The frame's tangent may turn only so far from the last frame's.
+          if (tangents.size() > n)
+            skin.tangent = coherent_tangent(tangents[n], skin.tangent, skin.normal, solvers.max_turn);
+          skin.bitangent = glm::cross(skin.normal, skin.tangent);
+        }
+        if (tangents.size() <= n) tangents.resize(n + 1);
+        tangents[n++] = skin.tangent;
+        const GroomValues v = groom_values(*sys.groom, fol.uv);
+        ids.push_back(fol.id);
+        targets.push_back(groom_rachis(skin, std::max(v.length, Limits::kMinRachisLength),
+                                       v.inclination, v.polar, v.curvature));
+        stiffness.push_back(v.stiffness);
+      }
+    }
+    const int steps = frame == first && solvers.dynamics.enabled ? 1 + solvers.preroll : 1;
+    for (int k = 0; k < steps; ++k)
+      dynamics.step(ids, targets, stiffness, 1.0f / solvers.dynamics.frame_rate);
+    dynamics.set_frame(frame);
+    dynamics.save(state_file(frame));
+    if (on_frame) on_frame(frame);
+  }
+}
+
 std::size_t Generator::follicles() const {
   std::size_t n = 0;
   for (const System& s : systems_) n += s.follicles.size();
@@ -200,20 +267,130 @@ FrameStats Generator::write_frame(int frame) const {
   std::string calls;
   RibWriter callw(calls);
   std::string text;
+  // The simulated rachises: those of the frame's state, and between frames
+  // (motion samples) interpolated between the states around them.
+  const SolverSettings& solvers = groom_.solvers;
+  std::map<int, RachisDynamics> states;
+  auto state = [&](int f) -> const RachisDynamics& {
+    auto it = states.find(f);
+    if (it == states.end()) {
+      if (!std::filesystem::exists(state_file(f)))
+        throw InputError(state_file(f) + ": no simulated state for frame " + std::to_string(f) +
+                         " (run ribgen over the frames from " +
+                         std::to_string(simulation_start()) + " without --reuse-dynamics)");
+      it = states.emplace(f, RachisDynamics::load(state_file(f))).first;
+    }
+    return it->second;
+  };
+  auto simulated_rachis = [&](const RachisDynamics& s, std::uint64_t id) {
+    const std::size_t i = s.find(id);
+    if (i == RachisDynamics::npos)
+      throw InputError(state_file(int(s.frame())) + ": follicle " + std::to_string(id) +
+                       " is not in the simulated state (the groom changed since: simulate again)");
+    return solvers.dynamics.enabled ? s.rachis(i) : s.target(i);
+  };
+  auto rachis_at = [&](std::uint64_t id, float offset) {
+    const double t = double(frame) + double(offset);
+    int f0 = int(std::floor(t));
+    float a = float(t - double(f0));
+    if (a > 0.0f && !std::filesystem::exists(state_file(f0))) {  // before the simulation began
+      ++f0;
+      a = 0.0f;
+    }
+    Cubic3 r = simulated_rachis(state(f0), id);
+    if (a > 0.0f && std::filesystem::exists(state_file(f0 + 1))) {
+      const Cubic3 r1 = simulated_rachis(state(f0 + 1), id);
+      for (int j = 0; j < 4; ++j) r[std::size_t(j)] += a * (r1[std::size_t(j)] - r[std::size_t(j)]);
+    }
+    return r;
+  };
+
   // Every feather of the frame first, so that solvers can see them all.
   std::vector<std::vector<Feather>> feathers(systems_.size());
   for (std::size_t s = 0; s < systems_.size(); ++s) {
     const System& sys = systems_[s];
     feathers[s].reserve(sys.follicles.size());
     for (const Follicle& fol : sys.follicles) {
-      Feather f = groom_feather(*sys.groom, fol,
-                                skin_frame(mesh, sample_points[0], sample_normals[0], fol));
-      for (std::size_t k = 1; k < times.size(); ++k)
-        f.poses.push_back(groom_feather(*sys.groom, fol,
-                                        skin_frame(mesh, sample_points[k], sample_normals[k], fol))
-                              .poses[0]);
+      Feather f;
+      for (std::size_t k = 0; k < times.size(); ++k) {
+        const SkinFrame skin = skin_frame(mesh, sample_points[k], sample_normals[k], fol);
+        Cubic3 rachis;
+        if (simulated()) rachis = rachis_at(fol.id, times[k]);
+        Feather fk = groom_feather(*sys.groom, fol, skin, simulated() ? &rachis : nullptr);
+        if (k == 0)
+          f = std::move(fk);
+        else
+          f.poses.push_back(fk.poses[0]);
+      }
       feathers[s].push_back(std::move(f));
     }
+  }
+
+  // How far rachis roots turned since the last frame.
+  if (simulated() && std::filesystem::exists(state_file(frame - 1))) {
+    std::vector<Cubic3> before, now;
+    const RachisDynamics& prev = state(frame - 1);
+    for (const System& sys : systems_)
+      for (const Follicle& fol : sys.follicles) {
+        before.push_back(simulated_rachis(prev, fol.id));
+        now.push_back(simulated_rachis(state(frame), fol.id));
+      }
+    st.max_rachis_turn_deg = max_turn_degrees_between(before, now);
+  } else if (!simulated() && frame - 1 >= cache_->first_frame()) {
+    const std::vector<glm::vec3> p0 = cache_->positions(frame - 1);
+    const std::vector<glm::vec3> n0 = vertex_normals(mesh, p0);
+    std::vector<Cubic3> before, now;
+    for (std::size_t s = 0; s < systems_.size(); ++s)
+      for (std::size_t i = 0; i < systems_[s].follicles.size(); ++i) {
+        const Follicle& fol = systems_[s].follicles[i];
+        const GroomValues v = groom_values(*systems_[s].groom, fol.uv);
+        before.push_back(groom_rachis(skin_frame(mesh, p0, n0, fol), v.length, v.inclination,
+                                      v.polar, v.curvature));
+        now.push_back(feathers[s][i].poses[0].rachis);
+      }
+    st.max_rachis_turn_deg = max_turn_degrees_between(before, now);
+  }
+
+  // The barb solver: control barbs outside the skin of their own sample.
+  if (solvers.barbs) {
+    std::vector<SkinQuery> skins;
+    for (std::size_t k = 0; k < times.size(); ++k)
+      skins.emplace_back(mesh, sample_points[k], sample_normals[k]);
+    for (auto& system_feathers : feathers)
+      for (Feather& f : system_feathers) {
+        const float offset = solvers.skin_offset * bezier_arc_length(f.poses[0].rachis);
+        for (std::size_t k = 0; k < f.poses.size(); ++k) {
+          Feather one = f;
+          one.poses = {f.poses[k]};
+          const BarbSolverStats bs = solve_barbs(one, skins[k], offset);
+          if (k == 0) {
+            st.cvs_inside_skin_before += bs.inside_before;
+            st.cvs_inside_skin_after += bs.inside_after;
+          }
+          f.poses[k] = one.poses[0];
+        }
+      }
+  }
+
+  // Interpenetration, over the feathers of every system together.
+  if (solvers.interpenetration || options_.measure) {
+    std::vector<Feather> all;
+    for (const auto& system_feathers : feathers)
+      all.insert(all.end(), system_feathers.begin(), system_feathers.end());
+    InterpenetrationOptions io;
+    io.distance = solvers.interpenetration_distance > 0.0f ? solvers.interpenetration_distance
+                                                            : default_distance(all);
+    io.iterations = solvers.interpenetration_iterations;
+    if (options_.measure) st.close_pairs_before = (long long)count_close_pairs(all, io.distance);
+    if (solvers.interpenetration) {
+      const InterpenetrationStats is = resolve_interpenetration(all, io);
+      st.close_cvs_before = is.close_before;
+      st.close_cvs_after = is.close_after;
+      std::size_t i = 0;
+      for (auto& system_feathers : feathers)
+        for (Feather& f : system_feathers) f = all[i++];
+    }
+    if (options_.measure) st.close_pairs_after = (long long)count_close_pairs(all, io.distance);
   }
 
   for (const System& sys : systems_) {

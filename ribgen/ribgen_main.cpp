@@ -25,11 +25,18 @@ namespace {
 using namespace feathers;
 
 std::string stats_json(const FrameStats& s) {
-  char buf[256];
+  char buf[640];
   std::snprintf(buf, sizeof buf,
                 "{\"frame\": %d, \"feathers\": %zu, \"skipped\": %zu, \"procedurals\": %zu, "
-                "\"groups\": %zu, \"bytes\": %zu, \"seconds\": %.6f}",
-                s.frame, s.feathers, s.skipped, s.procedurals, s.groups, s.bytes, s.seconds);
+                "\"groups\": %zu, \"bytes\": %zu, \"seconds\": %.6f, "
+                "\"cvs_inside_skin_before\": %zu, \"cvs_inside_skin_after\": %zu, "
+                "\"close_cvs_before\": %zu, \"close_cvs_after\": %zu, "
+                "\"close_pairs_before\": %lld, \"close_pairs_after\": %lld, "
+                "\"max_rachis_turn_deg\": %.4f}",
+                s.frame, s.feathers, s.skipped, s.procedurals, s.groups, s.bytes, s.seconds,
+                s.cvs_inside_skin_before, s.cvs_inside_skin_after, s.close_cvs_before,
+                s.close_cvs_after, s.close_pairs_before, s.close_pairs_after,
+                s.max_rachis_turn_deg);
   return buf;
 }
 
@@ -52,6 +59,7 @@ int main(int argc, char** argv) {
                                        archive_searchpath;
   int threads = 0;
   bool stats = false, bake = false, absolute_dso = false, archives_only = false, quiet = false;
+  bool reuse_dynamics = false, measure = false;
   app.add_option("groom", groom_path, "the groom (JSON)")->required()->check(CLI::ExistingFile);
   app.add_option("-f,--frames", frames_text,
                  "frames to write: 1-240, 1-240x2, 1,5,10-20 (default: the groom's frames)");
@@ -73,6 +81,12 @@ int main(int argc, char** argv) {
                  "absolute)");
   app.add_flag("--archives-only", archives_only,
                "write only the archives and NAME.####.feathers.rib, for a scene that reads them");
+  app.add_flag("--reuse-dynamics", reuse_dynamics,
+               "write frames from the simulated states already in the output folder (from an "
+               "earlier run over the frames before them) instead of simulating again");
+  app.add_flag("--measure", measure,
+               "with --stats, also count close pairs of expanded barbs (close_pairs_before, "
+               "close_pairs_after): slow on large frames");
   app.add_flag("-q,--quiet", quiet, "no progress");
   app.set_version_flag("--version", std::string("ribgen ") + FEATHERS_VERSION_STRING);
   CLI11_PARSE(app, argc, argv);
@@ -85,6 +99,7 @@ int main(int argc, char** argv) {
     options.archive_searchpath = archive_searchpath;
     options.archives_only = archives_only;
     options.bake = bake;
+    options.measure = measure;
     const std::string here = executable_folder();
     options.bake_procedural_path = here + "/../dso:" + here + "/../lib/feathers";
     if (!dso.empty()) options.dso = dso;
@@ -102,6 +117,26 @@ int main(int argc, char** argv) {
     if (range.empty())
       range = std::to_string(gen.cache().first_frame()) + "-" + std::to_string(gen.cache().last_frame());
     const std::vector<int> frames = parse_frame_range(range);
+
+    // Dynamics and coherence make each frame depend on the one before: one
+    // pass in frame order first, whose states the frames then read.
+    if (gen.simulated() && !reuse_dynamics) {
+      const int first = std::min(gen.simulation_start(), frames.front());
+      int last = frames.back();
+      if (groom.motion_blur() && groom.shutter_close > 0.0f && last + 1 <= gen.cache().last_frame())
+        ++last;
+      const auto t0 = std::chrono::steady_clock::now();
+      gen.simulate(first, last, [&](int f) {
+        if (!quiet && !::isatty(2))
+          std::fprintf(stderr, "ribgen: simulated frame %d\n", f);
+        else if (!quiet)
+          std::fprintf(stderr, "\rribgen: simulating frame %d (%d to %d) ", f, first, last);
+      });
+      if (!quiet)
+        std::fprintf(stderr, "%sribgen: simulated frames %d to %d in %.2f s\n",
+                     ::isatty(2) ? "\n" : "", first, last,
+                     std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
 
     const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
     const int workers = std::max(1, std::min(int(frames.size()), threads > 0 ? threads : int(cores)));

@@ -44,11 +44,20 @@ struct TempDir {
   ~TempDir() { fs::remove_all(path); }
 };
 
+/// The RIB files in a folder (not the simulation states' folder).
 std::vector<std::string> files_in(const fs::path& dir) {
   std::vector<std::string> names;
-  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.is_regular_file()) names.push_back(e.path().filename().string());
   std::sort(names.begin(), names.end());
   return names;
+}
+
+/// Simulates when the groom needs it (as ribgen does), then writes frames.
+void write(const Generator& gen, const std::vector<int>& frames) {
+  if (gen.simulated())
+    gen.simulate(std::min(gen.simulation_start(), frames.front()), frames.back());
+  for (int f : frames) gen.write_frame(f);
 }
 
 RibgenOptions options_for(const fs::path& out) {
@@ -65,7 +74,7 @@ TEST(Ribgen, TinyMatchesGolden) {
   Generator gen(groom, options_for(out.path));
   EXPECT_GT(gen.follicles(), 2u) << "two explicit follicles and a few sampled ones";
   EXPECT_LT(gen.follicles(), 10u);
-  for (int frame : {1, 2}) gen.write_frame(frame);
+  write(gen, {1, 2});
   const fs::path golden = fs::path(FEATHERS_GOLDEN_DIR) / "ribgen";
   const bool update = std::getenv("FEATHERS_UPDATE_GOLDEN") &&
                       std::string(std::getenv("FEATHERS_UPDATE_GOLDEN")) == "1";
@@ -90,8 +99,8 @@ TEST(Ribgen, FramesAreIdenticalWhateverTheThreads) {
   TempDir a, b;
   Generator ga(groom, options_for(a.path));
   Generator gb(groom, options_for(b.path));
-  ga.write_frame(1);
-  ga.write_frame(2);
+  write(ga, {1, 2});
+  gb.simulate(1, 2);
   std::thread t2([&] { gb.write_frame(2); });
   std::thread t1([&] { gb.write_frame(1); });
   t1.join();
@@ -110,6 +119,7 @@ TEST(Ribgen, StatsCountWhatWasWritten) {
   const Groom groom = read_groom(kTiny);
   TempDir out;
   Generator gen(groom, options_for(out.path));
+  gen.simulate(1, 1);
   const FrameStats s = gen.write_frame(1);
   EXPECT_EQ(s.frame, 1);
   EXPECT_EQ(s.feathers, gen.follicles());
@@ -133,7 +143,7 @@ TEST(Ribgen, MissingFrameNamesTheFile) {
   TempDir out;
   Generator gen(groom, options_for(out.path));
   try {
-    gen.write_frame(3);
+    write(gen, {3});
     FAIL() << "frame 3 does not exist";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("skin.0003.obj"), std::string::npos) << e.what();
@@ -195,8 +205,7 @@ TEST(RibgenBounds, RandomGroomsOnTheTinySkin) {
     }
     TempDir out;
     Generator gen(groom, options_for(out.path));
-    gen.write_frame(1);
-    gen.write_frame(2);
+    write(gen, {1, 2});
     expect_bounds_hold(out.path, {1, 2}, gen, "random groom " + std::to_string(n));
   }
 }
@@ -208,7 +217,7 @@ TEST(RibgenMotion, ShutterSamplesTheSkinAndTheFeathers) {
   groom.motion_samples = 3;
   TempDir out;
   Generator gen(groom, options_for(out.path));
-  gen.write_frame(1);
+  write(gen, {1, 2});
   const std::string rib = read(out.path / "tiny.0001.rib");
   EXPECT_NE(rib.find("Shutter 0 0.5"), std::string::npos);
   EXPECT_NE(rib.find("MotionBegin [0 0.25 0.5]"), std::string::npos);
@@ -237,10 +246,74 @@ TEST(RibgenBounds, RandomGroomsOnTheExampleCreature) {
     }
     TempDir out;
     Generator gen(groom, options_for(out.path));
-    const int frame = 1 + int(rng() % 48);
-    gen.write_frame(frame);
+    const int frame = 1 + int(rng() % 8);
+    write(gen, {frame});
     expect_bounds_hold(out.path, {frame}, gen, "random groom " + std::to_string(n) + " on the bird");
   }
+}
+
+}  // namespace
+
+namespace {
+
+TEST(RibgenSolvers, BarbsEndOutsideTheSkin) {
+  Groom groom = read_groom(kBird);
+  TempDir out;
+  Generator gen(groom, options_for(out.path));
+  gen.simulate(1, 3);
+  const FrameStats s = gen.write_frame(3);
+  EXPECT_GT(s.cvs_inside_skin_before, 0u) << "the example's feathers reach into its skin";
+  EXPECT_EQ(s.cvs_inside_skin_after, 0u);
+  // Switched off, nothing is counted or moved.
+  groom.solvers.barbs = false;
+  TempDir off;
+  Generator plain(groom, options_for(off.path));
+  plain.simulate(1, 3);
+  const FrameStats p = plain.write_frame(3);
+  EXPECT_EQ(p.cvs_inside_skin_before, 0u);
+  EXPECT_NE(read(out.path / "bird.0003.0_0.rib"), read(off.path / "bird.0003.0_0.rib"));
+}
+
+TEST(RibgenSolvers, DynamicsStatesLetFramesBeWrittenLaterAndAlone) {
+  Groom groom = read_groom(kTiny);
+  groom.solvers.dynamics.enabled = true;
+  TempDir out;
+  Generator gen(groom, options_for(out.path));
+  write(gen, {1, 2});
+  const std::string frame2 = read(out.path / "tiny.0002.0_0.rib");
+  EXPECT_TRUE(fs::exists(gen.state_file(1)));
+  EXPECT_TRUE(fs::exists(gen.state_file(2)));
+  // Another generator (another machine) writes frame 2 alone from the states.
+  Generator later(groom, options_for(out.path));
+  fs::remove(out.path / "tiny.0002.0_0.rib");
+  later.write_frame(2);
+  EXPECT_EQ(read(out.path / "tiny.0002.0_0.rib"), frame2);
+  // Without the states, the frame is refused with the file it needs.
+  TempDir empty;
+  Generator none(groom, options_for(empty.path));
+  try {
+    none.write_frame(2);
+    FAIL() << "no states";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("tiny.0002.state"), std::string::npos) << e.what();
+  }
+}
+
+TEST(RibgenSolvers, InterpenetrationReducesCloseCvs) {
+  Groom groom = read_groom(kBird);
+  groom.solvers.interpenetration = true;
+  for (auto& s : groom.systems) s.barbs = 8.0f;
+  TempDir out;
+  RibgenOptions o = options_for(out.path);
+  o.measure = true;
+  Generator gen(groom, o);
+  gen.simulate(1, 1);
+  const FrameStats s = gen.write_frame(1);
+  EXPECT_GT(s.close_cvs_before, 0u);
+  EXPECT_LT(s.close_cvs_after, s.close_cvs_before);
+  EXPECT_GE(s.close_pairs_before, 0);
+  EXPECT_LT(s.close_pairs_after, s.close_pairs_before);
+  expect_bounds_hold(out.path, {1}, gen, "interpenetration");
 }
 
 }  // namespace

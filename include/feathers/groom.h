@@ -92,12 +92,19 @@ struct FeatherSystem {
 struct SolverSettings {
   bool barbs = true;           ///< keep control-barb CVs outside the skin
   float skin_offset = 0.01f;   ///< how far outside, as a fraction of the rachis length
-  bool interpenetration = true;
+  bool interpenetration = false;
   float interpenetration_distance = 0.0f;  ///< scene units; 0: from the feathers' size
   int interpenetration_iterations = 6;
   bool coherence = true;       ///< limit how far a follicle's frame turns in one frame
   float max_turn = 20.0f;      ///< degrees per frame
-  DynamicsSettings dynamics;   ///< dynamics.enabled switches the simulation
+  DynamicsSettings dynamics = [] {
+    DynamicsSettings d;
+    d.enabled = false;
+    return d;
+  }();                         ///< dynamics.enabled switches the simulation
+  /// Steps at the first simulated frame before it is recorded, so that the
+  /// feathers start settled under gravity instead of falling.
+  int preroll = 24;
 };
 
 struct Light {

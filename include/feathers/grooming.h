@@ -47,7 +47,10 @@ GroomValues groom_values(const FeatherSystem& system, const glm::vec2& uv);
 /// the rachis, widths scaled by the length, barb density from the barb count
 /// and the vane's arc length, colour from the colour map, skin normal for
 /// shading, and the follicle's id.
-Feather groom_feather(const FeatherSystem& system, const Follicle& f, const SkinFrame& skin);
+/// With `rachis`, the feather grows along that rachis (e.g. one from the
+/// dynamics) instead of the groomed one.
+Feather groom_feather(const FeatherSystem& system, const Follicle& f, const SkinFrame& skin,
+                      const Cubic3* rachis = nullptr);
 
 FEATHERS_NAMESPACE_END
 }  // namespace feathers

@@ -16,6 +16,7 @@
 #include "feathers/groom.h"
 #include "feathers/placement.h"
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -41,6 +42,9 @@ struct RibgenOptions {
   bool bake = false;
   /// Where feather_detail.so is searched for baking.
   std::string bake_procedural_path;
+  /// Also count close pairs of expanded barbs (close_pairs_before/after):
+  /// a measure, costly on large frames.
+  bool measure = false;
 };
 
 struct FrameStats {
@@ -51,6 +55,14 @@ struct FrameStats {
   std::size_t groups = 0;       ///< DelayedReadArchive calls
   std::size_t bytes = 0;        ///< bytes written for the frame, all files
   double seconds = 0.0;
+  // The solvers (zero when switched off).
+  std::size_t cvs_inside_skin_before = 0;  ///< control-barb CVs (but roots) inside the skin
+  std::size_t cvs_inside_skin_after = 0;
+  std::size_t close_cvs_before = 0;        ///< CVs too close to another feather's vane
+  std::size_t close_cvs_after = 0;
+  long long close_pairs_before = -1;       ///< with RibgenOptions::measure, else -1
+  long long close_pairs_after = -1;
+  double max_rachis_turn_deg = 0.0;        ///< largest turn of a rachis root since the last frame
 };
 
 class Generator {
@@ -67,6 +79,19 @@ class Generator {
   FrameStats write_frame(int frame) const;
 
   std::size_t follicles() const;
+
+  /// Whether frames depend on the ones before them (dynamics or coherence):
+  /// then simulate() must have run over the frames before write_frame().
+  bool simulated() const;
+  /// Runs the simulation in frame order from `first` to `last`, saving the
+  /// state of each frame to NAME.dynamics/NAME.####.state in the output
+  /// folder (atomically), so that frames can then be written in any order,
+  /// or later, or on other machines. on_frame is called after each frame.
+  void simulate(int first, int last, const std::function<void(int)>& on_frame = {}) const;
+  /// The first frame a simulation starts from: the first of the groom's
+  /// frames, else the cache's first frame.
+  int simulation_start() const;
+  std::string state_file(int frame) const;
   const AnimationCache& cache() const { return *cache_; }
   const Groom& groom() const { return groom_; }
   /// The name of a frame's main file.
