@@ -1,6 +1,6 @@
 // ribgen's time and bytes per frame: the example creature, and 10,000
 // feathers on a 100,000-triangle mesh (a UV sphere made here), without the
-// solvers. Generator::write_frame is timed, files and all, into a temporary
+// solvers and with the default ones. Generator::write_frame is timed, files and all, into a temporary
 // folder; follicle placement happens once, outside the timing.
 #include "feathers/cache.h"
 #include "feathers/groom.h"
@@ -60,12 +60,19 @@ void write_sphere(const fs::path& dir, int rings, int segments) {
   "systems": [{"name": "body", "length": 0.1, "spacing": 0.288, "barbs": 60, "inclination": 20}]})";
 }
 
-void run(benchmark::State& state, const std::string& groom_path, int frame) {
+/// Times write_frame with the groom's solvers (the barb solver and coherent
+/// frames by default), or with every solver switched off.
+void run(benchmark::State& state, const std::string& groom_path, int frame, bool solvers) {
   TempDir out;
   RibgenOptions options;
   options.out_dir = out.path.string();
-  const Groom groom = read_groom(groom_path);
+  Groom groom = read_groom(groom_path);
+  if (!solvers) {
+    groom.solvers.barbs = groom.solvers.coherence = groom.solvers.interpenetration = false;
+    groom.solvers.dynamics.enabled = false;
+  }
   Generator gen(groom, options);
+  if (gen.simulated()) gen.simulate(frame - 1, frame);  // outside the timing
   FrameStats last;
   for (auto _ : state) last = gen.write_frame(frame);
   state.counters["feathers"] = double(last.feathers);
@@ -76,18 +83,23 @@ void run(benchmark::State& state, const std::string& groom_path, int frame) {
 }
 
 void BM_RibgenExample(benchmark::State& state) {
-  run(state, std::string(FEATHERS_SOURCE_DIR) + "/examples/bird.groom.json", 12);
+  run(state, std::string(FEATHERS_SOURCE_DIR) + "/examples/bird.groom.json", 12, state.range(0));
 }
 
 void BM_Ribgen10kFeathersOn100kTriangles(benchmark::State& state) {
   static TempDir dir;
   static const bool made = (write_sphere(dir.path, 224, 224), true);
   (void)made;
-  run(state, (dir.path / "sphere.groom.json").string(), 2);
+  run(state, (dir.path / "sphere.groom.json").string(), 2, state.range(0));
 }
 
-BENCHMARK(BM_RibgenExample)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_Ribgen10kFeathersOn100kTriangles)->Unit(benchmark::kMillisecond)->UseRealTime();
+// Argument: 0 without solvers, 1 with the groom's default solvers.
+BENCHMARK(BM_RibgenExample)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Ribgen10kFeathersOn100kTriangles)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 

@@ -326,8 +326,9 @@ FrameStats Generator::write_frame(int frame) const {
     }
   }
 
-  // How far rachis roots turned since the last frame.
-  if (simulated() && std::filesystem::exists(state_file(frame - 1))) {
+  // How far rachis roots turned since the last frame (a measure).
+  if (!options_.measure) {
+  } else if (simulated() && std::filesystem::exists(state_file(frame - 1))) {
     std::vector<Cubic3> before, now;
     const RachisDynamics& prev = state(frame - 1);
     for (const System& sys : systems_)

@@ -85,8 +85,9 @@ int main(int argc, char** argv) {
                "write frames from the simulated states already in the output folder (from an "
                "earlier run over the frames before them) instead of simulating again");
   app.add_flag("--measure", measure,
-               "with --stats, also count close pairs of expanded barbs (close_pairs_before, "
-               "close_pairs_after): slow on large frames");
+               "with --stats, also measure close pairs of expanded barbs (close_pairs_before, "
+               "close_pairs_after) and the largest turn of a rachis since the last frame "
+               "(max_rachis_turn_deg): slow on large frames");
   app.add_flag("-q,--quiet", quiet, "no progress");
   app.set_version_flag("--version", std::string("ribgen ") + FEATHERS_VERSION_STRING);
   CLI11_PARSE(app, argc, argv);

@@ -42,8 +42,8 @@ struct RibgenOptions {
   bool bake = false;
   /// Where feather_detail.so is searched for baking.
   std::string bake_procedural_path;
-  /// Also count close pairs of expanded barbs (close_pairs_before/after):
-  /// a measure, costly on large frames.
+  /// Also measure, for FrameStats: close pairs of expanded barbs
+  /// (close_pairs_before/after) and max_rachis_turn_deg. Costly on large frames.
   bool measure = false;
 };
 
@@ -62,7 +62,7 @@ struct FrameStats {
   std::size_t close_cvs_after = 0;
   long long close_pairs_before = -1;       ///< with RibgenOptions::measure, else -1
   long long close_pairs_after = -1;
-  double max_rachis_turn_deg = 0.0;        ///< largest turn of a rachis root since the last frame
+  double max_rachis_turn_deg = 0.0;        ///< with measure: the largest turn of a rachis root since the last frame
 };
 
 class Generator {

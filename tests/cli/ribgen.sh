@@ -22,7 +22,8 @@ check "--version names the tool" "[ $rc = 0 ] && grep -q 'ribgen [0-9]' '$tmp/ve
 "$bin" "$tiny" --out "$tmp/a" --archive-searchpath . --threads 1 --stats >"$tmp/stats" 2>"$tmp/err"; rc=$?
 check "the tiny groom runs" "[ $rc = 0 ] && [ -s '$tmp/a/tiny.0001.rib' ] && [ -s '$tmp/a/tiny.0002.rib' ]"
 check "--stats prints one JSON line per frame" "[ \$(wc -l <'$tmp/stats') = 2 ]"
-for key in frame feathers procedurals bytes seconds; do
+for key in frame feathers procedurals bytes seconds cvs_inside_skin_before cvs_inside_skin_after \
+           close_pairs_before close_pairs_after max_rachis_turn_deg; do
   check "--stats has the key $key" "grep -q '\"$key\": ' '$tmp/stats'"
 done
 check "--stats lists frames in order" "head -1 '$tmp/stats' | grep -q '\"frame\": 1,'"
@@ -33,6 +34,12 @@ check "the output does not depend on the thread count" "diff -r '$tmp/a' '$tmp/b
 
 "$bin" "$tiny" --out "$tmp/c" --frames 2 -q 2>/dev/null
 check "--frames 2 writes only frame 2" "[ -e '$tmp/c/tiny.0002.rib' ] && [ ! -e '$tmp/c/tiny.0001.rib' ]"
+check "the simulation states of the frames up to 2 are kept" "[ -e '$tmp/c/tiny.dynamics/tiny.0001.state' ] && [ -e '$tmp/c/tiny.dynamics/tiny.0002.state' ]"
+rm "$tmp/c/tiny.0002.rib"
+"$bin" "$tiny" --out "$tmp/c" --frames 2 --reuse-dynamics -q 2>/dev/null; rc=$?
+check "--reuse-dynamics writes a frame from the saved states" "[ $rc = 0 ] && [ -e '$tmp/c/tiny.0002.rib' ]"
+"$bin" "$tiny" --out "$tmp/c2" --frames 2 --reuse-dynamics >"$tmp/err" 2>&1; rc=$?
+check "--reuse-dynamics without states fails and names the state file" "[ $rc != 0 ] && grep -q 'tiny.0002.state' '$tmp/err'"
 
 "$bin" "$tiny" --out "$tmp/d" --bake -q 2>"$tmp/err"; rc=$?
 check "--bake writes flat RIB without procedurals" "[ $rc = 0 ] && grep -q 'Curves \"cubic\"' '$tmp/d/tiny.0001.baked.rib' && ! grep -q '^ *Procedural ' '$tmp/d/tiny.0001.baked.rib'"
