@@ -3,6 +3,7 @@
 #include "feathers/frame.h"
 
 #include <glm/geometric.hpp>
+#include <glm/gtc/quaternion.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -46,6 +47,23 @@ SkinFrame skin_frame(const Mesh& mesh, const std::vector<glm::vec3>& points,
   glm::vec3 t = triangle_u_tangent(mesh, points, f.triangle);
   t -= glm::dot(t, s.normal) * s.normal;
   s.tangent = normalized_or(t, any_perpendicular(s.normal));
+  s.bitangent = glm::cross(s.normal, s.tangent);
+  return s;
+}
+
+SkinFrame coherent_frame(const SkinFrame& previous, const SkinFrame& current, float max_turn) {
+  // Rotations as quaternions of the right-handed bases (tangent, normal, tangent x normal).
+  auto rotation = [](const SkinFrame& s) {
+    return glm::quat_cast(glm::mat3(s.tangent, s.normal, glm::cross(s.tangent, s.normal)));
+  };
+  const glm::quat q0 = rotation(previous), q1 = rotation(current);
+  const float c = std::min(1.0f, std::fabs(glm::dot(q0, q1)));
+  const float angle = 2.0f * std::acos(c) / kRadians;  // degrees between the frames
+  if (!(angle > max_turn)) return current;
+  const glm::mat3 m = glm::mat3_cast(glm::slerp(q0, q1, max_turn / angle));
+  SkinFrame s = current;
+  s.tangent = glm::normalize(m[0]);
+  s.normal = glm::normalize(m[1]);
   s.bitangent = glm::cross(s.normal, s.tangent);
   return s;
 }

@@ -193,7 +193,7 @@ void Generator::simulate(int first, int last, const std::function<void(int)>& on
   std::vector<std::uint64_t> ids;
   std::vector<Cubic3> targets;
   std::vector<float> stiffness;
-  std::vector<glm::vec3> tangents;  // the coherent tangents of the last frame
+  std::vector<SkinFrame> previous;  // the coherent frames of the last frame
   std::error_code ec;
   std::filesystem::create_directories(options_.out_dir + "/" + groom_.name + ".dynamics", ec);
   if (ec) throw InputError(options_.out_dir + ": cannot create the dynamics folder: " + ec.message());
@@ -207,14 +207,11 @@ void Generator::simulate(int first, int last, const std::function<void(int)>& on
     for (const System& sys : systems_) {
       for (const Follicle& fol : sys.follicles) {
         SkinFrame skin = skin_frame(mesh, points, normals, fol);
-        if (solvers.coherence) {
-          // The frame's tangent may turn only so far from the last frame's.
-          if (tangents.size() > n)
-            skin.tangent = coherent_tangent(tangents[n], skin.tangent, skin.normal, solvers.max_turn);
-          skin.bitangent = glm::cross(skin.normal, skin.tangent);
-        }
-        if (tangents.size() <= n) tangents.resize(n + 1);
-        tangents[n++] = skin.tangent;
+        // The frame may turn only so far from the last frame's.
+        if (solvers.coherence && previous.size() > n)
+          skin = coherent_frame(previous[n], skin, solvers.max_turn);
+        if (previous.size() <= n) previous.resize(n + 1);
+        previous[n++] = skin;
         const GroomValues v = groom_values(*sys.groom, fol.uv);
         ids.push_back(fol.id);
         targets.push_back(groom_rachis(skin, std::max(v.length, Limits::kMinRachisLength),

@@ -3,6 +3,7 @@
 // CV the real feather_detail emits inside its procedural's and its group's
 // bound for random grooms.
 #include "feathers/bake.h"
+#include "feathers/cache.h"
 #include "feathers/groom.h"
 #include "feathers/ribgen.h"
 
@@ -314,6 +315,59 @@ TEST(RibgenSolvers, InterpenetrationReducesCloseCvs) {
   EXPECT_GE(s.close_pairs_before, 0);
   EXPECT_LT(s.close_pairs_after, s.close_pairs_before);
   expect_bounds_hold(out.path, {1}, gen, "interpenetration");
+}
+
+}  // namespace
+
+namespace {
+
+/// A strip of two quads that folds 90 degrees along its middle between
+/// frames 1 and 2, written as an OBJ sequence with a groom of one feather on
+/// the folding half.
+fs::path write_crease(const fs::path& dir) {
+  Mesh m;
+  for (int j = 0; j < 2; ++j)
+    for (int i = 0; i < 3; ++i) {
+      m.points.push_back({float(i) - 1.0f, 0.0f, float(j)});
+      m.uvs.push_back({float(i) / 2.0f, float(j)});
+    }
+  for (int i = 0; i < 2; ++i) {
+    m.polygon_sizes.push_back(4);
+    for (int v : {i, i + 3, i + 4, i + 1}) {
+      m.polygon_vertices.push_back(v);
+      m.polygon_uvs.push_back(v);
+    }
+  }
+  write_obj((dir / "strip.0001.obj").string(), m, m.points);
+  std::vector<glm::vec3> folded = m.points;
+  for (int j = 0; j < 2; ++j) folded[std::size_t(j * 3 + 2)] = {0.0f, 1.0f, float(j)};
+  write_obj((dir / "strip.0002.obj").string(), m, folded);
+  const fs::path groom = dir / "strip.groom.json";
+  std::ofstream(groom) << R"({"cache": {"obj_sequence": "strip.####.obj"}, "frames": "1-2",
+    "name": "strip", "systems": [{"density": 0, "follicles": [[0.8, 0.5]], "length": 0.3,
+    "inclination": 30, "curvature": 0, "barbs": 4}]})";
+  return groom;
+}
+
+TEST(RibgenSolvers, CoherenceKeepsACreaseFromFlickingAFeather) {
+  TempDir dir;
+  const fs::path groom_path = write_crease(dir.path);
+  double turn[2];
+  for (int coherent = 0; coherent < 2; ++coherent) {
+    Groom groom = read_groom(groom_path.string());
+    groom.solvers.coherence = coherent == 1;
+    groom.solvers.max_turn = 10.0f;
+    TempDir out;
+    RibgenOptions o = options_for(out.path);
+    o.measure = true;
+    Generator gen(groom, o);
+    if (gen.simulated()) gen.simulate(1, 2);
+    gen.write_frame(1);
+    turn[coherent] = gen.write_frame(2).max_rachis_turn_deg;
+  }
+  EXPECT_GT(turn[0], 60.0) << "the skin under the feather turns 90 degrees";
+  EXPECT_LE(turn[1], 10.5) << "coherence turns it at most max_turn per frame";
+  EXPECT_GE(turn[0], 5.0 * turn[1]);
 }
 
 }  // namespace

@@ -26,6 +26,13 @@ struct SkinFrame {
 SkinFrame skin_frame(const Mesh& mesh, const std::vector<glm::vec3>& points,
                      const std::vector<glm::vec3>& vertex_normals, const Follicle& f);
 
+/// `current` turned back toward `previous` so that the frame (normal and
+/// tangent together) rotates by at most max_turn degrees from one frame to
+/// the next: where the skin creases and its normals flip, a feather's frame
+/// follows over several frames instead of flicking. The position is
+/// current's.
+SkinFrame coherent_frame(const SkinFrame& previous, const SkinFrame& current, float max_turn);
+
 /// The rachis in a skin frame: it leaves the skin in the direction `polar`
 /// degrees about the normal from the tangent (toward the bitangent), rising
 /// `inclination` degrees above the tangent plane, and bends toward the skin
