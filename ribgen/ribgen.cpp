@@ -238,6 +238,35 @@ std::string Generator::frame_file(int frame) const {
   return options_.out_dir + "/" + groom_.name + "." + pad4(frame) + ".rib";
 }
 
+double Generator::rachis_turn_since_last_frame(
+    int frame, const std::vector<std::vector<Feather>>& feathers) const {
+  const Mesh& mesh = cache_->rest();
+  std::vector<Cubic3> before, now;
+  for (std::size_t s = 0; s < systems_.size(); ++s)
+    for (const Feather& f : feathers[s]) now.push_back(f.poses[0].rachis);
+  if (simulated()) {
+    if (!std::filesystem::exists(state_file(frame - 1))) return 0.0;
+    const RachisDynamics prev = RachisDynamics::load(state_file(frame - 1));
+    for (const System& sys : systems_)
+      for (const Follicle& fol : sys.follicles) {
+        const std::size_t i = prev.find(fol.id);
+        if (i == RachisDynamics::npos) return 0.0;
+        before.push_back(groom_.solvers.dynamics.enabled ? prev.rachis(i) : prev.target(i));
+      }
+  } else {
+    if (frame - 1 < cache_->first_frame()) return 0.0;
+    const std::vector<glm::vec3> p0 = cache_->positions(frame - 1);
+    const std::vector<glm::vec3> n0 = vertex_normals(mesh, p0);
+    for (const System& sys : systems_)
+      for (const Follicle& fol : sys.follicles) {
+        const GroomValues v = groom_values(*sys.groom, fol.uv);
+        before.push_back(groom_rachis(skin_frame(mesh, p0, n0, fol), v.length, v.inclination,
+                                      v.polar, v.curvature));
+      }
+  }
+  return max_turn_degrees_between(before, now);
+}
+
 FrameStats Generator::write_frame(int frame) const {
   const auto start = std::chrono::steady_clock::now();
   FrameStats st;
@@ -324,30 +353,7 @@ FrameStats Generator::write_frame(int frame) const {
   }
 
   // How far rachis roots turned since the last frame (a measure).
-  if (!options_.measure) {
-  } else if (simulated() && std::filesystem::exists(state_file(frame - 1))) {
-    std::vector<Cubic3> before, now;
-    const RachisDynamics& prev = state(frame - 1);
-    for (const System& sys : systems_)
-      for (const Follicle& fol : sys.follicles) {
-        before.push_back(simulated_rachis(prev, fol.id));
-        now.push_back(simulated_rachis(state(frame), fol.id));
-      }
-    st.max_rachis_turn_deg = max_turn_degrees_between(before, now);
-  } else if (!simulated() && frame - 1 >= cache_->first_frame()) {
-    const std::vector<glm::vec3> p0 = cache_->positions(frame - 1);
-    const std::vector<glm::vec3> n0 = vertex_normals(mesh, p0);
-    std::vector<Cubic3> before, now;
-    for (std::size_t s = 0; s < systems_.size(); ++s)
-      for (std::size_t i = 0; i < systems_[s].follicles.size(); ++i) {
-        const Follicle& fol = systems_[s].follicles[i];
-        const GroomValues v = groom_values(*systems_[s].groom, fol.uv);
-        before.push_back(groom_rachis(skin_frame(mesh, p0, n0, fol), v.length, v.inclination,
-                                      v.polar, v.curvature));
-        now.push_back(feathers[s][i].poses[0].rachis);
-      }
-    st.max_rachis_turn_deg = max_turn_degrees_between(before, now);
-  }
+  if (options_.measure) st.max_rachis_turn_deg = rachis_turn_since_last_frame(frame, feathers);
 
   // The barb solver: control barbs outside the skin of their own sample.
   if (solvers.barbs) {

@@ -101,6 +101,9 @@ class Generator {
   struct System;
   /// Skin positions at frame + offset, linear between cached frames.
   std::vector<glm::vec3> positions_at(int frame, float offset) const;
+  /// The largest turn of a rachis root from the last frame to these feathers.
+  double rachis_turn_since_last_frame(int frame,
+                                      const std::vector<std::vector<Feather>>& feathers) const;
 
   Groom groom_;
   RibgenOptions options_;
