@@ -1,5 +1,7 @@
 #include "feathers/bake.h"
 
+#include "feathers/output_file.h"
+
 #include "feathers/procedural_host.h"
 #include "feathers/rib_reader.h"
 #include "feathers/rib_writer.h"
@@ -16,16 +18,6 @@ namespace feathers {
 FEATHERS_NAMESPACE_BEGIN
 
 namespace {
-
-bool read_file(const std::string& path, std::string& text) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return false;
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) return false;
-  text = ss.str();
-  return true;
-}
 
 std::string folder_of(const std::string& path) {
   const std::size_t slash = path.rfind('/');

@@ -6,9 +6,21 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 
 namespace feathers {
 FEATHERS_NAMESPACE_BEGIN
+
+bool read_file(const std::string& path, std::string& text) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) return false;
+  text = ss.str();
+  return true;
+}
 
 bool write_file_atomically(const std::string& path, std::string_view data, std::string& error) {
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());

@@ -110,15 +110,6 @@ void write_camera(RibWriter& rib, const Groom& g) {
   rib.request("Transform").floats(m, 16);
 }
 
-bool read_text(const std::string& path, std::string& out) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return false;
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  out = ss.str();
-  return !in.bad();
-}
-
 }  // namespace
 
 std::string executable_folder() {
@@ -472,7 +463,7 @@ FrameStats Generator::write_frame(int frame) const {
       rib.request("FrameBegin").num(frame);
       if (!groom_.header.empty()) {
         std::string header;
-        if (!read_text(groom_.header, header))
+        if (!read_file(groom_.header, header))
           throw InputError(groom_.path + ": header: cannot read " + groom_.header);
         rib.finish();
         out += header;
