@@ -7,6 +7,7 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <numeric>
@@ -21,20 +22,45 @@ void check(RTCDevice device, const char* what) {
   embree::check(device, "interpenetration", what);
 }
 
-/// A run of triangles of a Sheets scene with its own vertices: indices
-/// [first_index, first_index + 3 * triangles) of the caller's array, local to
-/// vertices [first_vertex, first_vertex + vertex_count).
+/// The ray of the segment origin + t dir, t in [0, tfar], with id `id`.
+RTCRayHit segment(const glm::vec3& origin, const glm::vec3& dir, float tfar, unsigned id) {
+  RTCRayHit rh;
+  rh.ray.org_x = origin.x;
+  rh.ray.org_y = origin.y;
+  rh.ray.org_z = origin.z;
+  rh.ray.tnear = 0.0f;
+  rh.ray.dir_x = dir.x;
+  rh.ray.dir_y = dir.y;
+  rh.ray.dir_z = dir.z;
+  rh.ray.time = 0.0f;
+  rh.ray.tfar = tfar;
+  rh.ray.mask = 0xFFFFFFFFu;
+  rh.ray.id = id;
+  rh.ray.flags = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  return rh;
+}
+
+/// The grids of one feather in a Sheets scene: grids [first_grid,
+/// first_grid + grid_count) of the caller's array, over vertices
+/// [first_vertex, first_vertex + vertex_count) (each grid's startVertexID is
+/// local to them).
 struct SheetGroup {
-  std::uint32_t first_vertex = 0, vertex_count = 0, first_index = 0, triangles = 0;
+  std::uint32_t first_vertex = 0, vertex_count = 0, first_grid = 0, grid_count = 0;
 };
 
-/// An Embree scene of triangle meshes over caller-owned vertex and index
-/// arrays, one geometry per group (geometry ID = group index), built once;
-/// refit() updates the groups whose vertices moved. Every potential hit goes
-/// to the filter, with the context the caller passes.
+/// An Embree scene of grid meshes over caller-owned vertex and grid arrays:
+/// a scene per group, holding its grid mesh, instanced once (instance ID =
+/// group index) in the top scene. refit() rebuilds the groups whose vertices
+/// moved and the top level over them. A grid of w x h vertices is
+/// (w - 1) x (h - 1) quads; a hit's u runs 0..1 across its width and v 0..1
+/// across its height. Every potential hit goes to the filter, with the
+/// context the caller passes.
 class Sheets {
  public:
-  Sheets(const std::vector<glm::vec3>& vertices, const std::vector<std::uint32_t>& indices,
+  Sheets(const std::vector<glm::vec3>& vertices, const std::vector<RTCGrid>& grids,
          const std::vector<SheetGroup>& groups, RTCFilterFunctionN filter) {
     RTCDevice device = embree::device();
     embree::clear_error();
@@ -42,34 +68,47 @@ class Sheets {
     check(device, "rtcNewScene");
     rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_DYNAMIC);
     rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_LOW);
-    geometries_.assign(groups.size(), nullptr);
+    parts_.assign(groups.size(), Part{});
+    static const float identity[12] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
     for (std::size_t g = 0; g < groups.size(); ++g) {
       const SheetGroup& sg = groups[g];
-      if (sg.triangles == 0) continue;
-      RTCGeometry geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+      if (sg.grid_count == 0) continue;
+      Part& part = parts_[g];
+      part.scene = rtcNewScene(device);
+      check(device, "rtcNewScene");
+      part.mesh = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_GRID);
       check(device, "rtcNewGeometry");
-      geometries_[g] = geometry;
-      rtcSetGeometryBuildQuality(geometry, RTC_BUILD_QUALITY_REFIT);
       // Embree reads 16 bytes per vertex: the caller's array holds one more
       // than its last group uses.
-      rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+      rtcSetSharedGeometryBuffer(part.mesh, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
                                  vertices.data(), std::size_t(sg.first_vertex) * sizeof(glm::vec3),
                                  sizeof(glm::vec3), sg.vertex_count);
-      rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                 indices.data(), std::size_t(sg.first_index) * sizeof(std::uint32_t),
-                                 3 * sizeof(std::uint32_t), sg.triangles);
+      rtcSetSharedGeometryBuffer(part.mesh, RTC_BUFFER_TYPE_GRID, 0, RTC_FORMAT_GRID, grids.data(),
+                                 std::size_t(sg.first_grid) * sizeof(RTCGrid), sizeof(RTCGrid),
+                                 sg.grid_count);
       check(device, "rtcSetSharedGeometryBuffer");
-      rtcSetGeometryIntersectFilterFunction(geometry, filter);
-      rtcCommitGeometry(geometry);
-      rtcAttachGeometryByID(scene_, geometry, unsigned(g));
+      rtcSetGeometryIntersectFilterFunction(part.mesh, filter);
+      rtcCommitGeometry(part.mesh);
+      rtcAttachGeometryByID(part.scene, part.mesh, 0);
+      rtcCommitScene(part.scene);
+      check(device, "rtcCommitScene");
+      part.instance = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
+      check(device, "rtcNewGeometry");
+      rtcSetGeometryInstancedScene(part.instance, part.scene);
+      rtcSetGeometryTransform(part.instance, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, identity);
+      rtcCommitGeometry(part.instance);
+      rtcAttachGeometryByID(scene_, part.instance, unsigned(g));
       check(device, "rtcAttachGeometry");
     }
     rtcCommitScene(scene_);
     check(device, "rtcCommitScene");
   }
   ~Sheets() {
-    for (RTCGeometry g : geometries_)
-      if (g) rtcReleaseGeometry(g);
+    for (Part& p : parts_) {
+      if (p.instance) rtcReleaseGeometry(p.instance);
+      if (p.mesh) rtcReleaseGeometry(p.mesh);
+      if (p.scene) rtcReleaseScene(p.scene);
+    }
     if (scene_) rtcReleaseScene(scene_);
   }
   Sheets(const Sheets&) = delete;
@@ -78,42 +117,39 @@ class Sheets {
   /// The vertices of the groups flagged in `moved` changed (same counts).
   void refit(const std::vector<std::uint8_t>& moved) {
     RTCDevice device = embree::device();
-    for (std::size_t g = 0; g < geometries_.size(); ++g) {
-      if (!moved[g] || !geometries_[g]) continue;
-      rtcUpdateGeometryBuffer(geometries_[g], RTC_BUFFER_TYPE_VERTEX, 0);
-      rtcCommitGeometry(geometries_[g]);
+    for (std::size_t g = 0; g < parts_.size(); ++g) {
+      Part& p = parts_[g];
+      if (!moved[g] || !p.mesh) continue;
+      rtcUpdateGeometryBuffer(p.mesh, RTC_BUFFER_TYPE_VERTEX, 0);
+      rtcCommitGeometry(p.mesh);
+      rtcCommitScene(p.scene);
+      rtcCommitGeometry(p.instance);
     }
     rtcCommitScene(scene_);
     check(device, "rtcCommitScene");
   }
 
-  /// Offers every triangle the segment origin + t dir, t in [0, tfar],
-  /// crosses to the filter through `context` (which it must accept, never
-  /// keep: the ray finds nothing).
+  /// Offers every quad the segment crosses to the filter through `context`
+  /// (which it must accept, never keep: the ray finds nothing).
   void cast(RTCIntersectContext& context, const glm::vec3& origin, const glm::vec3& dir,
             float tfar) const {
-    RTCRayHit rh;
-    rh.ray.org_x = origin.x;
-    rh.ray.org_y = origin.y;
-    rh.ray.org_z = origin.z;
-    rh.ray.tnear = 0.0f;
-    rh.ray.dir_x = dir.x;
-    rh.ray.dir_y = dir.y;
-    rh.ray.dir_z = dir.z;
-    rh.ray.time = 0.0f;
-    rh.ray.tfar = tfar;
-    rh.ray.mask = 0xFFFFFFFFu;
-    rh.ray.id = 0;
-    rh.ray.flags = 0;
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    RTCRayHit rh = segment(origin, dir, tfar, 0);
     rtcIntersect1(scene_, &context, &rh);
+  }
+  /// cast() for every ray of a stream, in one call (packets of coherent rays
+  /// when the context says so).
+  void cast(RTCIntersectContext& context, std::vector<RTCRayHit>& rays) const {
+    if (rays.empty()) return;
+    rtcIntersect1M(scene_, &context, rays.data(), unsigned(rays.size()), sizeof(RTCRayHit));
   }
 
  private:
+  struct Part {
+    RTCScene scene = nullptr;
+    RTCGeometry mesh = nullptr, instance = nullptr;
+  };
   RTCScene scene_ = nullptr;
-  std::vector<RTCGeometry> geometries_;
+  std::vector<Part> parts_;
 };
 
 glm::vec3 chord_direction(const FeatherPose& p) {
@@ -142,26 +178,27 @@ constexpr float kThirds[4] = {0.0f, 1.0f / 3.0f, 2.0f / 3.0f, 1.0f};
 constexpr int kSteps = 8;
 constexpr int kPoints = kSteps + 1;
 
-/// A triangle of the sheets: its feather (sorted index), side, first row
-/// (rows r and r + 1 of the side), step in u (j to j + 1) and half.
-struct Tri {
-  std::uint32_t feather;
-  std::uint8_t side;
-  std::uint16_t row;
-  std::uint8_t step, half;
-};
-
 struct Solver;
 
+/// A probe: its side, row and step j, or side -1 on the rachis (j = 1..3
+/// at t = j / 3); whether it found a vane too close.
+struct Probe {
+  std::int8_t side;
+  std::uint8_t j;
+  std::uint16_t row;
+  bool close;
+};
+
+/// The probes of one feather, cast as one stream (the ray's id is its
+/// probe's index).
 struct ProbeContext {
   RTCIntersectContext base;  // first: Embree hands back a pointer to it
   Solver* solver;
-  std::uint32_t feather;  // the probe's (sorted index)
-  glm::vec3 normal;       // the probe's feather's skin normal
-  int side;               // the probe's side, row and step j, or side -1 on the rachis
-  int row, j;
-  float reach;  // the segment runs from p - reach n to p + reach n
-  bool close;
+  std::uint32_t feather;  // the probes' (sorted index)
+  glm::vec3 normal;       // the feather's skin normal
+  float reach;            // each segment runs from p - reach n to p + reach n
+  std::vector<Probe> probes;
+  std::vector<RTCRayHit> rays;
 };
 
 struct Solver {
@@ -179,10 +216,9 @@ struct Solver {
   std::vector<glm::vec3> normals;     // skin normal of each feather at the pose
   std::vector<glm::vec3> vertices;    // kPoints per row, + 1 for Embree
   std::vector<std::uint32_t> first_vertex;  // per feather and side: 2 * i + side
-  std::vector<std::uint32_t> indices;       // local to each feather's group
+  std::vector<RTCGrid> grids;               // per feather, a grid per side with 2+ rows
   std::vector<SheetGroup> groups;           // per feather
-  std::vector<std::uint32_t> first_tri;     // per feather: its first triangle in tris
-  std::vector<Tri> tris;
+  std::vector<std::uint8_t> grid_side;      // per grid: its side
   // Turns asked per feather, side and control barb ((2i + side) * 8 + k), in
   // radians: up (toward the skin normal) and down.
   std::vector<float> up, down;
@@ -242,51 +278,46 @@ struct Solver {
   }
 
   /// Topology of the sheets of the pose (fixed over its rounds): a group
-  /// per feather, both sides.
+  /// per feather, a grid per side of kPoints x rows vertices.
   void build_topology() {
     std::uint32_t nv = 0;
     first_vertex.assign(2 * order.size(), 0);
     groups.assign(order.size(), SheetGroup{});
-    indices.clear();
-    tris.clear();
+    grids.clear();
+    grid_side.clear();
     for (std::uint32_t i = 0; i < order.size(); ++i) {
       if (!present[i]) continue;
       SheetGroup& g = groups[i];
       g.first_vertex = nv;
-      g.first_index = std::uint32_t(indices.size());
+      g.first_grid = std::uint32_t(grids.size());
       for (int s = 0; s < 2; ++s) {
         first_vertex[2 * i + std::uint32_t(s)] = nv;
-        const std::uint32_t local = nv - g.first_vertex;
         const std::size_t n = row_t[i][std::size_t(s)].size();
-        for (std::size_t r = 0; r + 1 < n; ++r)
-          for (std::uint32_t j = 0; j < kSteps; ++j) {
-            const std::uint32_t v00 = local + std::uint32_t(kPoints * r) + j, v01 = v00 + 1;
-            const std::uint32_t v10 = v00 + kPoints, v11 = v10 + 1;
-            indices.insert(indices.end(), {v00, v10, v11, v00, v11, v01});
-            tris.push_back({i, std::uint8_t(s), std::uint16_t(r), std::uint8_t(j), 0});
-            tris.push_back({i, std::uint8_t(s), std::uint16_t(r), std::uint8_t(j), 1});
-          }
+        if (n >= 2) {
+          RTCGrid grid;
+          grid.startVertexID = nv - g.first_vertex;
+          grid.stride = kPoints;
+          grid.width = kPoints;
+          grid.height = static_cast<unsigned short>(n);
+          grids.push_back(grid);
+          grid_side.push_back(std::uint8_t(s));
+        }
         nv += std::uint32_t(kPoints * n);
       }
       g.vertex_count = nv - g.first_vertex;
-      g.triangles = std::uint32_t((indices.size() - g.first_index) / 3);
-    }
-    // The first triangle of each group in `tris`.
-    first_tri.assign(order.size(), 0);
-    std::uint32_t t = 0;
-    for (std::uint32_t i = 0; i < order.size(); ++i) {
-      first_tri[i] = t;
-      t += groups[i].triangles;
+      g.grid_count = std::uint32_t(grids.size()) - g.first_grid;
     }
     vertices.assign(std::size_t(nv) + 1, glm::vec3(0.0f));
   }
 
-  /// A crossing of probe context c's segment with triangle t at
-  /// barycentrics (bu, bv), at height h above the probe along its normal.
-  void crossing(ProbeContext& c, std::uint32_t t, float bu, float bv, float h) {
-    const Tri& tri = tris[t];
-    const std::uint32_t a = tri.feather;
+  /// A crossing of probe context c's segment with grid `grid` of feather a
+  /// at grid coordinates (u along the barbs, v across the rows), at height h
+  /// above the probe along its normal.
+  void crossing(const ProbeContext& c, Probe& probe, std::uint32_t a, std::uint32_t grid, float u,
+                float v, float h) {
+    if (a >= groups.size() || grid >= groups[a].grid_count) return;
     if (a == c.feather || ids[a] == ids[c.feather]) return;
+    const int side_a = grid_side[groups[a].first_grid + grid];
     // Feathers facing apart (skin normals more than 90 degrees apart) grow
     // from different sheets of the skin (the two faces of a wing): each
     // belongs on its own side, and a vane above the probe, on its side, is
@@ -302,28 +333,26 @@ struct Solver {
       if (!(h <= gap && h >= -reach)) return;
       depth = gap - h;
     }
-    c.close = true;
-    // Where on the sheet: rho across the rows r, r + 1; sigma along the step.
-    const float rho = tri.half == 0 ? bu + bv : bu;
-    const float sigma = tri.half == 0 ? bv : bu + bv;
-    const std::vector<float>& ts = row_t[a][tri.side];
-    const float ta = ts[tri.row] + rho * (ts[tri.row + 1u] - ts[tri.row]);
-    const float ua = std::clamp((float(tri.step) + sigma) / float(kSteps), 0.0f, 1.0f);
+    probe.close = true;
+    // Where on the sheet: the rows are evenly spaced in t.
+    const std::vector<float>& ts = row_t[a][std::size_t(side_a)];
+    const float ta = ts.front() + std::clamp(v, 0.0f, 1.0f) * (ts.back() - ts.front());
+    const float ua = std::clamp(u, 0.0f, 1.0f);
     // The probe's own place: its barb parameter (0 on the rachis).
-    const float ub = c.side < 0 ? 0.0f : float(c.j) / float(kSteps);
+    const float ub = probe.side < 0 ? 0.0f : float(probe.j) / float(kSteps);
     if (ua + ub <= 0.0f && !apart) return;  // rachis on rachis: neither can give way
     // The one under turns its barbs down by the share ub / (1 + ub) (none on
     // its rachis); the one on top rises by the rest, its barbs turning up by
     // the fraction u of it and its rachis rising by the remainder.
     const float need = depth + 0.1f * gap;
     const float t_probe =
-        c.side < 0 ? float(c.j) / 3.0f : row_t[c.feather][std::size_t(c.side)][std::size_t(c.row)];
+        probe.side < 0 ? float(probe.j) / 3.0f : row_t[c.feather][std::size_t(probe.side)][std::size_t(probe.row)];
     if (apart) {
       // Both rise from their own skin, half the way each.
       const float half = 0.5f * need;
-      ask(up, a, tri.side, ta, ua, half * ua);
+      ask(up, a, side_a, ta, ua, half * ua);
       ask_rachis(a, ta, half * (1.0f - ua));
-      if (c.side >= 0) ask(up, c.feather, c.side, t_probe, ub, half * ub);
+      if (probe.side >= 0) ask(up, c.feather, probe.side, t_probe, ub, half * ub);
       ask_rachis(c.feather, t_probe, half * (1.0f - ub));
       return;
     }
@@ -332,7 +361,7 @@ struct Solver {
     const float top = need - under;
     const std::uint32_t f_top = upward ? c.feather : a, f_under = upward ? a : c.feather;
     const float t_top = upward ? t_probe : ta, t_under = upward ? ta : t_probe;
-    const int side_top = upward ? c.side : tri.side, side_under = upward ? tri.side : c.side;
+    const int side_top = upward ? probe.side : side_a, side_under = upward ? side_a : probe.side;
     if (side_top >= 0) ask(up, f_top, side_top, t_top, u_top, top * u_top);
     ask_rachis(f_top, t_top, top * (1.0f - u_top));
     if (side_under >= 0) ask(down, f_under, side_under, t_under, u_under, under);
@@ -400,13 +429,17 @@ struct Solver {
 };
 
 void probe_filter(const RTCFilterFunctionNArguments* args) {
-  args->valid[0] = 0;  // never keep a hit: every crossing is offered
   auto* c = reinterpret_cast<ProbeContext*>(args->context);
-  const float t = RTCRayN_tfar(args->ray, args->N, 0);
-  const std::uint32_t tri =
-      c->solver->first_tri[RTCHitN_geomID(args->hit, args->N, 0)] + RTCHitN_primID(args->hit, args->N, 0);
-  c->solver->crossing(*c, tri, RTCHitN_u(args->hit, args->N, 0), RTCHitN_v(args->hit, args->N, 0),
-                      t - c->reach);
+  const unsigned n = args->N;
+  for (unsigned k = 0; k < n; ++k) {
+    if (args->valid[k] == 0) continue;
+    args->valid[k] = 0;  // never keep a hit: every crossing is offered
+    const unsigned id = RTCRayN_id(args->ray, n, k);
+    if (id >= c->probes.size()) continue;
+    c->solver->crossing(*c, c->probes[id], RTCHitN_instID(args->hit, n, k, 0),
+                        RTCHitN_primID(args->hit, n, k), RTCHitN_u(args->hit, n, k),
+                        RTCHitN_v(args->hit, n, k), RTCRayN_tfar(args->ray, n, k) - c->reach);
+  }
 }
 
 }  // namespace
@@ -500,9 +533,9 @@ InterpenetrationStats resolve_interpenetration(std::vector<Feather>& feathers,
       s.normals[i] = f.poses[s.pose].skin_normal;
     }
     s.build_topology();
-    if (s.indices.empty()) continue;
+    if (s.grids.empty()) continue;
     s.place_vertices(s.present);
-    Sheets sheets(s.vertices, s.indices, s.groups, probe_filter);
+    Sheets sheets(s.vertices, s.grids, s.groups, probe_filter);
     s.up.assign(2 * n * Limits::kMaxControlBarbs, 0.0f);
     s.down.assign(s.up.size(), 0.0f);
     s.rachis_up.assign(4 * n, 0.0f);
@@ -517,42 +550,37 @@ InterpenetrationStats resolve_interpenetration(std::vector<Feather>& feathers,
       std::fill(s.rachis_up.begin(), s.rachis_up.end(), 0.0f);
       std::fill(next.begin(), next.end(), std::uint8_t(0));
       std::size_t close = 0, probes = 0;
+      ProbeContext c;
+      rtcInitIntersectContext(&c.base);
+      c.base.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+      c.solver = &s;
+      c.reach = gap + reach;
       for (std::uint32_t i = 0; i < n; ++i) {
         if (!active[i]) continue;
         const FeatherPose& p = s.feather(i).poses[s.pose];
-        ProbeContext c;
-        rtcInitIntersectContext(&c.base);
-        c.solver = &s;
         c.feather = i;
         c.normal = p.skin_normal;
-        const glm::vec3& n_up = p.skin_normal;
-        c.reach = gap + reach;
-        auto probe = [&](const glm::vec3& at) {
-          c.close = false;
-          sheets.cast(c.base, at - c.reach * n_up, n_up, 2.0f * c.reach);
-          ++probes;
-          if (c.close) {
+        c.probes.clear();
+        c.rays.clear();
+        auto probe = [&](const glm::vec3& at, int side, int row, int j) {
+          c.probes.push_back({std::int8_t(side), std::uint8_t(j), std::uint16_t(row), false});
+          c.rays.push_back(segment(at - c.reach * c.normal, c.normal, 2.0f * c.reach,
+                                   unsigned(c.rays.size())));
+        };
+        for (int j = 1; j < 4; ++j) probe(bezier_eval(p.rachis, kThirds[j]), -1, 0, j);
+        for (int side = 0; side < 2; ++side) {
+          const std::uint32_t first = s.first_vertex[2 * i + std::uint32_t(side)];
+          for (std::size_t r = 0; r < s.row_t[i][std::size_t(side)].size(); ++r)
+            for (int j = 1; j < kPoints; ++j)
+              probe(s.vertices[first + r * kPoints + std::size_t(j)], side, int(r), j);
+        }
+        sheets.cast(c.base, c.rays);
+        probes += c.probes.size();
+        for (const Probe& pr : c.probes)
+          if (pr.close) {
             ++close;
             next[i] = 1;
           }
-        };
-        c.side = -1;
-        c.row = 0;
-        for (int j = 1; j < 4; ++j) {
-          c.j = j;
-          probe(bezier_eval(p.rachis, kThirds[j]));
-        }
-        for (int side = 0; side < 2; ++side) {
-          c.side = side;
-          const std::uint32_t first = s.first_vertex[2 * i + std::uint32_t(side)];
-          for (std::size_t r = 0; r < s.row_t[i][std::size_t(side)].size(); ++r) {
-            c.row = int(r);
-            for (int j = 1; j < kPoints; ++j) {
-              c.j = j;
-              probe(s.vertices[first + r * kPoints + std::size_t(j)]);
-            }
-          }
-        }
       }
       if (round == 0) {
         stats.probes += probes;
@@ -605,7 +633,7 @@ namespace {
 
 struct PierceContext {
   RTCIntersectContext base;  // first: Embree hands back a pointer to it
-  const std::vector<std::uint32_t>* owner;  // feather of each triangle
+  const std::vector<std::uint32_t>* owner;  // feather of each grid
   const std::vector<std::uint64_t>* ids;    // id of each feather
   std::uint64_t id;                         // the segment's feather's id
   std::vector<std::uint32_t> hits;          // feathers pierced
@@ -614,7 +642,9 @@ struct PierceContext {
 void pierce_filter(const RTCFilterFunctionNArguments* args) {
   args->valid[0] = 0;
   auto* c = reinterpret_cast<PierceContext*>(args->context);
-  const std::uint32_t f = (*c->owner)[RTCHitN_primID(args->hit, args->N, 0)];
+  const std::uint32_t prim = RTCHitN_primID(args->hit, args->N, 0);
+  if (prim >= c->owner->size()) return;
+  const std::uint32_t f = (*c->owner)[prim];
   if ((*c->ids)[f] != c->id) c->hits.push_back(f);
 }
 
@@ -637,8 +667,8 @@ std::size_t count_close_pairs(const std::vector<Feather>& feathers) {
   struct Sample {
     std::vector<glm::vec3> points;       // kPoints per barb
     std::vector<std::uint32_t> barb_owner;
-    std::vector<std::uint32_t> indices;  // the sheets
-    std::vector<std::uint32_t> owner;    // feather of each triangle
+    std::vector<RTCGrid> grids;          // the sheets: a grid per side
+    std::vector<std::uint32_t> owner;    // feather of each grid
   };
   std::vector<Sample> samples(max_poses);
   Expansion ex;
@@ -665,25 +695,36 @@ std::size_t count_close_pairs(const std::vector<Feather>& feathers) {
         for (int k = 0; k < kPoints; ++k)
           out.points.push_back(bezier_eval(cubic, float(k) / float(kSegments)));
         out.barb_owner.push_back(fi);
-        // A sheet between this barb and the one before, on the same side.
-        if (c == 0 || (sides_known && c == left)) continue;
-        const std::uint32_t b1 = first + std::uint32_t(c * kPoints), b0 = b1 - kPoints;
-        for (std::uint32_t j = 0; j < kSegments; ++j) {
-          out.indices.insert(out.indices.end(), {b0 + j, b1 + j, b1 + j + 1, b0 + j, b1 + j + 1, b0 + j + 1});
-          out.owner.push_back(fi);
-          out.owner.push_back(fi);
-        }
+      }
+      // A sheet per side, joining its neighbouring barbs (one over all the
+      // barbs when the sides are not known).
+      auto sheet = [&](int from, int to) {
+        if (to - from < 2) return;
+        RTCGrid grid;
+        grid.startVertexID = first + std::uint32_t(from * kPoints);
+        grid.stride = kPoints;
+        grid.width = kPoints;
+        grid.height = static_cast<unsigned short>(to - from);
+        out.grids.push_back(grid);
+        out.owner.push_back(fi);
+      };
+      if (ex.barbs.curves > 32767) continue;
+      if (sides_known) {
+        sheet(0, left);
+        sheet(left, ex.barbs.curves);
+      } else {
+        sheet(0, ex.barbs.curves);
       }
     }
   }
 
   std::size_t pairs = 0;
   for (Sample& smp : samples) {
-    if (smp.indices.empty()) continue;
+    if (smp.grids.empty()) continue;
     smp.points.push_back(glm::vec3(0.0f));  // Embree's padding
     const std::vector<SheetGroup> one = {
-        {0, std::uint32_t(smp.points.size() - 1), 0, std::uint32_t(smp.indices.size() / 3)}};
-    Sheets sheets(smp.points, smp.indices, one, pierce_filter);
+        {0, std::uint32_t(smp.points.size() - 1), 0, std::uint32_t(smp.grids.size())}};
+    Sheets sheets(smp.points, smp.grids, one, pierce_filter);
     PierceContext c;
     rtcInitIntersectContext(&c.base);
     c.owner = &smp.owner;

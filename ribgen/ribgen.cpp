@@ -384,6 +384,14 @@ Generator::Turns Generator::turns_since_last_frame(
 
 FrameStats Generator::write_frame(int frame) const {
   const auto start = std::chrono::steady_clock::now();
+  // Seconds since `since`, and `since` moved to now.
+  auto lap = [](std::chrono::steady_clock::time_point& since) {
+    const auto now = std::chrono::steady_clock::now();
+    const double s = std::chrono::duration<double>(now - since).count();
+    since = now;
+    return s;
+  };
+  auto clock = start;
   FrameStats st;
   st.frame = frame;
   const Mesh& mesh = cache_->rest();
@@ -474,6 +482,8 @@ FrameStats Generator::write_frame(int frame) const {
     }
   }
 
+  st.seconds_groom = lap(clock);
+
   // How far rachis roots turned since the last frame (a measure).
   if (options_.measure) {
     const Turns t = turns_since_last_frame(frame, feathers);
@@ -481,6 +491,7 @@ FrameStats Generator::write_frame(int frame) const {
     st.max_twist_deg = t.twist;
     st.max_crease_turn_deg = t.crease;
     st.creased = t.creased;
+    st.seconds_measure += lap(clock);
   }
 
   // The barb solver: control barbs outside the skin of their own sample.
@@ -510,6 +521,7 @@ FrameStats Generator::write_frame(int frame) const {
         st.cvs_inside_skin_after += inside.second;
         inside_after.push_back(inside.second);
       }
+  st.seconds_barbs = lap(clock);
 
   // Interpenetration, over the feathers of every system together; then the
   // barb solver again on the feathers it turned, so that the skin has the
@@ -528,7 +540,11 @@ FrameStats Generator::write_frame(int frame) const {
         solve_barbs(one, skins[k], solvers.skin_offset * bezier_arc_length(f.poses[0].rachis));
         f.poses[k] = one.poses[0];
       };
-    if (options_.measure) st.close_pairs_before = (long long)count_close_pairs(all);
+    lap(clock);
+    if (options_.measure) {
+      st.close_pairs_before = (long long)count_close_pairs(all);
+      st.seconds_measure += lap(clock);
+    }
     if (solvers.interpenetration) {
       const InterpenetrationStats is = resolve_interpenetration(all, io);
       st.close_probes_before = is.close_before;
@@ -546,12 +562,14 @@ FrameStats Generator::write_frame(int frame) const {
           }
           f = std::move(solved);
         }
+      st.seconds_interpenetration = lap(clock);
     }
     if (options_.measure) {
       all.clear();
       for (const auto& system_feathers : feathers)
         all.insert(all.end(), system_feathers.begin(), system_feathers.end());
       st.close_pairs_after = (long long)count_close_pairs(all);
+      st.seconds_measure += lap(clock);
     }
   }
 

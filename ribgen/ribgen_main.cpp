@@ -25,16 +25,18 @@ namespace {
 using namespace feathers;
 
 std::string stats_json(const FrameStats& s) {
-  char buf[640];
+  char buf[800];
   std::snprintf(buf, sizeof buf,
                 "{\"frame\": %d, \"feathers\": %zu, \"skipped\": %zu, \"procedurals\": %zu, "
-                "\"groups\": %zu, \"bytes\": %zu, \"seconds\": %.6f, "
+                "\"groups\": %zu, \"bytes\": %zu, \"seconds\": %.6f, \"seconds_groom\": %.6f, "
+                "\"seconds_barbs\": %.6f, \"seconds_interpenetration\": %.6f, \"seconds_measure\": %.6f, "
                 "\"cvs_inside_skin_before\": %zu, \"cvs_inside_skin_after\": %zu, "
                 "\"close_probes_before\": %zu, \"close_probes_after\": %zu, "
                 "\"close_pairs_before\": %lld, \"close_pairs_after\": %lld, "
                 "\"max_rachis_turn_deg\": %.4f, \"max_twist_deg\": %.4f, \"creased\": %zu, "
                 "\"max_crease_turn_deg\": %.4f}",
                 s.frame, s.feathers, s.skipped, s.procedurals, s.groups, s.bytes, s.seconds,
+                s.seconds_groom, s.seconds_barbs, s.seconds_interpenetration, s.seconds_measure,
                 s.cvs_inside_skin_before, s.cvs_inside_skin_after, s.close_probes_before,
                 s.close_probes_after, s.close_pairs_before, s.close_pairs_after,
                 s.max_rachis_turn_deg, s.max_twist_deg, s.creased, s.max_crease_turn_deg);

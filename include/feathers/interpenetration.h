@@ -17,22 +17,26 @@
 //  * The vane. Each side of a feather is a sheet: the feather is expanded
 //    exactly as feather_detail expands it (feathers::expand, at full
 //    detail), at a density lowered so that its longer side grows
-//    `sheet_barbs` barbs; each barb is sampled at barb parameters u = 0, 1/4,
-//    1/2, 3/4, 1, and neighbouring barbs are joined by two triangles per
-//    step in u. A point of the sheet at rachis parameter t belongs to the
-//    two control barbs that bracket t, with t's linear fraction w between
-//    them.
-//  * Probes. Of every feather, the sheet's samples at u = 1/4 .. 1 and the
+//    `sheet_barbs` barbs; each barb is sampled at barb parameters u = 0, 1/8,
+//    .., 1, and the samples of a side make one grid of quads (neighbouring
+//    barbs joined at each step in u). A point of the sheet at rachis
+//    parameter t belongs to the two control barbs that bracket t, with t's
+//    linear fraction w between them.
+//  * Probes. Of every feather, the sheet's samples at u = 1/8 .. 1 and the
 //    rachis at t = 1/3, 2/3, 1.
 //  * Too close. A probe p of feather B with skin normal n (FeatherPose::
 //    skin_normal) is too close to a feather A that lies on top of B, faces
-//    the same way (dot of their skin normals at least 1/2) and whose vane
+//    the same way (dot of their skin normals not negative) and whose vane
 //    crosses the segment from p + gap n down to p - reach n: A's vane there
 //    is below B or less than `gap` above it. The depth is the distance from
 //    p + gap n down to the crossing.
 //  * Too close, looking up. Likewise a probe p of A is too close to a
 //    feather B under A whose vane crosses the segment from p - gap n up to
 //    p + reach n, the depth measured from p - gap n.
+//  * Facing apart. Feathers whose skin normals point apart (negative dot:
+//    the two faces of a wing) each belong on their own side: a vane of the
+//    other within the segment above p - gap n is too close, and both rise
+//    from their own skin, half the need each.
 //  * Move. With u_top and u_under the barb parameters of the crossing on
 //    the feather on top and on the one under (of the probe, or of the sheet
 //    at the crossing; 0 on a rachis), and need = depth + gap / 10:
@@ -65,8 +69,10 @@
 // The result depends only on the feathers' geometry and ids: the same for
 // any permutation of the input vector and any thread count (each lift is a
 // maximum over crossings, whatever order the ray tracer finds them in), and
-// reproducible bit for bit. Crossings are found by casting the probes' segments
-// against a BVH of every vane (Embree), refitted every round.
+// reproducible bit for bit. Crossings are found by casting each feather's
+// probe segments, as one coherent stream, against a two-level BVH of every
+// vane (Embree grid geometry, a scene per feather instanced in one scene);
+// a round rebuilds only the feathers the last round moved.
 #pragma once
 
 #include "feathers/feather.h"

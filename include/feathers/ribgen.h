@@ -70,7 +70,11 @@ struct FrameStats {
   std::size_t procedurals = 0;  ///< Procedural "DynamicLoad" calls
   std::size_t groups = 0;       ///< DelayedReadArchive calls
   std::size_t bytes = 0;        ///< bytes written for the frame, all files
-  double seconds = 0.0;
+  double seconds = 0.0;  ///< the whole frame, of which:
+  double seconds_groom = 0.0;             ///< the skin and the groomed feathers of every sample
+  double seconds_barbs = 0.0;             ///< the barb solver (before interpenetration)
+  double seconds_interpenetration = 0.0;  ///< interpenetration, with the barb solver it calls
+  double seconds_measure = 0.0;           ///< the measures of RibgenOptions::measure
   // The solvers (zero when switched off).
   std::size_t cvs_inside_skin_before = 0;  ///< control-barb CVs (but roots) inside the skin
   std::size_t cvs_inside_skin_after = 0;

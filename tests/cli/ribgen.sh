@@ -22,11 +22,17 @@ check "--version names the tool" "[ $rc = 0 ] && grep -q 'ribgen [0-9]' '$tmp/ve
 "$bin" "$tiny" --out "$tmp/a" --archive-searchpath . --threads 1 --stats >"$tmp/stats" 2>"$tmp/err"; rc=$?
 check "the tiny groom runs" "[ $rc = 0 ] && [ -s '$tmp/a/tiny.0001.rib' ] && [ -s '$tmp/a/tiny.0002.rib' ]"
 check "--stats prints one JSON line per frame" "[ \$(wc -l <'$tmp/stats') = 2 ]"
-for key in frame feathers procedurals bytes seconds cvs_inside_skin_before cvs_inside_skin_after \
+for key in frame feathers procedurals bytes seconds seconds_groom seconds_barbs \
+           seconds_interpenetration seconds_measure cvs_inside_skin_before cvs_inside_skin_after \
            close_probes_before close_probes_after close_pairs_before close_pairs_after \
            max_rachis_turn_deg max_twist_deg creased max_crease_turn_deg; do
   check "--stats has the key $key" "grep -q '\"$key\": ' '$tmp/stats'"
 done
+check "--stats: the parts of seconds add up to no more than the whole" \
+  "awk '{ for (i = 1; i < NF; ++i) { k = \$i; gsub(/[\"{:,]/, \"\", k); v[k] = \$(i + 1) + 0 }
+         p = v[\"seconds_groom\"] + v[\"seconds_barbs\"] + v[\"seconds_interpenetration\"] + v[\"seconds_measure\"]
+         if (!(p >= 0 && p <= v[\"seconds\"] + 1e-6 && v[\"seconds\"] > 0)) bad = 1 }
+       END { exit bad }' '$tmp/stats'"
 check "--stats lists frames in order" "head -1 '$tmp/stats' | grep -q '\"frame\": 1,'"
 check "progress goes to standard error, not a terminal: one line per frame" "[ \$(grep -c '^ribgen: frame ' '$tmp/err') = 2 ]"
 
