@@ -941,6 +941,9 @@ nlohmann::ordered_json groom(double body_spacing, double wing_spacing) {
   wings["pattern"] = "stripes";
   wings["pattern_variations"] = 2;
   g["systems"] = {body, wings};
+  // The neck twists as the head turns: its feathers follow the skin around
+  // them rather than the UV frame under their roots.
+  g["solvers"] = {{"slide", {{"enabled", true}}}};
   return g;
 }
 

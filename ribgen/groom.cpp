@@ -751,7 +751,7 @@ Groom read_groom(const std::string& path) {
   });
   optional(top, "", "solvers", [&](const json& v, K k) {
     SolverSettings& s = g.solvers;
-    r.object(v, k, {"barbs", "interpenetration", "coherence", "dynamics"});
+    r.object(v, k, {"barbs", "interpenetration", "coherence", "slide", "dynamics"});
     optional(v, k, "barbs", [&](const json& x, K kk) {
       r.object(x, kk, {"enabled", "offset"});
       optional(x, kk, "enabled", [&](const json& y, K ky) { s.barbs = r.boolean(y, ky); });
@@ -774,6 +774,10 @@ Groom read_groom(const std::string& path) {
       optional(x, kk, "enabled", [&](const json& y, K ky) { s.coherence = r.boolean(y, ky); });
       optional(x, kk, "max_turn",
                [&](const json& y, K ky) { s.max_turn = r.real(y, ky, Range::within(0.0, 180.0)); });
+    });
+    optional(v, k, "slide", [&](const json& x, K kk) {
+      r.object(x, kk, {"enabled"});
+      optional(x, kk, "enabled", [&](const json& y, K ky) { s.slide = r.boolean(y, ky); });
     });
     optional(v, k, "dynamics", [&](const json& x, K kk) {
       DynamicsSettings& d = s.dynamics;

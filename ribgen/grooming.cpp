@@ -4,6 +4,8 @@
 
 #include <glm/geometric.hpp>
 #include <glm/gtc/quaternion.hpp>
+#include <glm/mat3x3.hpp>
+#include <glm/matrix.hpp>
 
 #include <nanoflann.hpp>
 
@@ -138,6 +140,71 @@ SkinFrame carried_frame(const SkinFrame& f, const glm::vec3& from, const glm::ve
   out.normal = glm::normalize(carried(f.normal, from, to));
   out.tangent = carried(f.tangent, from, to);
   out.tangent = glm::normalize(out.tangent - glm::dot(out.tangent, out.normal) * out.normal);
+  out.bitangent = glm::cross(out.normal, out.tangent);
+  return out;
+}
+
+glm::mat3 patch_rotation(const std::vector<glm::vec3>& from_points,
+                         const std::vector<glm::vec3>& from_normals,
+                         const std::vector<glm::vec3>& to_points,
+                         const std::vector<glm::vec3>& to_normals,
+                         const std::vector<std::uint32_t>& patch, float scale) {
+  const glm::mat3 identity(1.0f);
+  if (patch.empty() || !(scale > 0.0f) || !std::isfinite(scale)) return identity;
+  const std::size_t n = std::min({from_points.size(), from_normals.size(), to_points.size(),
+                                  to_normals.size()});
+  // The centres of both shapes (of points and lifted points alike).
+  glm::dvec3 c0(0.0), c1(0.0);
+  std::size_t count = 0;
+  for (const std::uint32_t v : patch) {
+    if (v >= n) continue;
+    c0 += 2.0 * glm::dvec3(from_points[v]) + double(scale) * glm::dvec3(from_normals[v]);
+    c1 += 2.0 * glm::dvec3(to_points[v]) + double(scale) * glm::dvec3(to_normals[v]);
+    count += 2;
+  }
+  if (count == 0) return identity;
+  c0 /= double(count);
+  c1 /= double(count);
+  // The cross-covariance M = sum (q - c1)(p - c0)^T; R is its polar factor.
+  glm::dmat3 m(0.0);
+  for (const std::uint32_t v : patch) {
+    if (v >= n) continue;
+    const glm::dvec3 p = glm::dvec3(from_points[v]) - c0, q = glm::dvec3(to_points[v]) - c1;
+    const glm::dvec3 pl = p + double(scale) * glm::dvec3(from_normals[v]);
+    const glm::dvec3 ql = q + double(scale) * glm::dvec3(to_normals[v]);
+    m += glm::outerProduct(q, p) + glm::outerProduct(ql, pl);
+  }
+  // Newton's iteration X <- (X + X^-T) / 2 converges to the polar factor of
+  // a matrix of positive determinant; a mirrored or flat patch has none.
+  const double scale2 = std::sqrt(glm::dot(m[0], m[0]) + glm::dot(m[1], m[1]) + glm::dot(m[2], m[2]));
+  if (!(scale2 > 0.0) || !std::isfinite(scale2)) return identity;
+  glm::dmat3 x = m / scale2;
+  if (!(glm::determinant(x) > 1e-12)) return identity;
+  for (int k = 0; k < 32; ++k) {
+    const glm::dmat3 next = 0.5 * (x + glm::transpose(glm::inverse(x)));
+    double change = 0.0;
+    for (int c = 0; c < 3; ++c) change += glm::dot(next[c] - x[c], next[c] - x[c]);
+    x = next;
+    if (change < 1e-24) break;
+  }
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r)
+      if (!std::isfinite(x[c][r])) return identity;
+  return glm::mat3(x);
+}
+
+float rotation_degrees(const glm::mat3& r) {
+  const float c = 0.5f * (r[0][0] + r[1][1] + r[2][2] - 1.0f);
+  return std::acos(std::clamp(c, -1.0f, 1.0f)) / kRadians;
+}
+
+SkinFrame slid_frame(const SkinFrame& local, const SkinFrame& rest, const glm::mat3& rotation) {
+  SkinFrame out = local;
+  glm::vec3 t = rotation * rest.tangent;
+  t -= glm::dot(t, local.normal) * local.normal;
+  const float l = glm::length(t);
+  if (!(l > 1e-6f) || !std::isfinite(l)) return out;
+  out.tangent = t / l;
   out.bitangent = glm::cross(out.normal, out.tangent);
   return out;
 }

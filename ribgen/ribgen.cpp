@@ -234,11 +234,30 @@ Generator::Generator(const Groom& groom, const RibgenOptions& options)
         radii.push_back(groom_values(*sys.groom, fol.uv).length);
       }
     if (!centres.empty()) patches_ = skin_patches(rest.points, centres, radii);
+    patch_scales_ = radii;
+    rest_roots_ = centres;
+    rest_points_ = rest.points;
+    rest_normals_ = vertex_normals(mesh, rest_points_);
+    if (groom_.solvers.slide) {
+      for (const System& sys : systems_)
+        for (const Follicle& fol : sys.follicles)
+          rest_frames_.push_back(skin_frame(mesh, rest_points_, rest_normals_, fol));
+    }
   }
   if (options_.archive_searchpath.empty()) options_.archive_searchpath = absolute(options_.out_dir);
 }
 
 Generator::~Generator() = default;
+
+SkinFrame Generator::follicle_frame(std::size_t n, const Follicle& fol,
+                                    const std::vector<glm::vec3>& points,
+                                    const std::vector<glm::vec3>& normals) const {
+  const SkinFrame local = skin_frame(cache_->rest(), points, normals, fol);
+  if (!groom_.solvers.slide || n >= rest_frames_.size()) return local;
+  const glm::mat3 r =
+      patch_rotation(rest_points_, rest_normals_, points, normals, patches_[n], patch_scales_[n]);
+  return slid_frame(local, rest_frames_[n], r);
+}
 
 std::vector<glm::vec3> Generator::positions_at(int frame, float offset) const {
   if (offset == 0.0f) return cache_->positions(frame);
@@ -288,7 +307,7 @@ void Generator::simulate(int first, int last, const std::function<void(int)>& on
     std::size_t n = 0;
     for (const System& sys : systems_) {
       for (const Follicle& fol : sys.follicles) {
-        SkinFrame skin = skin_frame(mesh, points, normals, fol);
+        SkinFrame skin = follicle_frame(n, fol, points, normals);
         // The frame may turn only so far from the last frame's, carried by
         // the skin around it: a part that turns whole turns its feathers
         // with it, while a crease within the skin is slowed.
@@ -342,14 +361,24 @@ Generator::Turns Generator::turns_since_last_frame(
   if (frame - 1 < cache_->first_frame()) return turns;
   const std::vector<glm::vec3> p0 = cache_->positions(frame - 1);
   const std::vector<glm::vec3> n0 = vertex_normals(mesh, p0);
-  const std::vector<glm::vec3> n1 = vertex_normals(mesh, cache_->positions(frame));
+  const std::vector<glm::vec3> p1 = cache_->positions(frame);
+  const std::vector<glm::vec3> n1 = vertex_normals(mesh, p1);
+  std::vector<Cubic3> carried_before;  // as the skin around carried them
+  std::vector<glm::vec3> carried_up;
+  std::vector<std::uint8_t> inside;  // whether each follicle is measured
+  auto measured = [&](std::size_t i) {
+    if (!options_.measure_region) return true;
+    const glm::vec3& p = rest_roots_[i];
+    return glm::all(glm::greaterThanEqual(p, options_.region_lo)) &&
+           glm::all(glm::lessThanEqual(p, options_.region_hi));
+  };
   if (simulated() && !std::filesystem::exists(state_file(frame - 1))) return turns;
   const RachisDynamics prev =
       simulated() ? RachisDynamics::load(state_file(frame - 1)) : RachisDynamics();
   std::size_t n = 0;
   for (const System& sys : systems_)
     for (const Follicle& fol : sys.follicles) {
-      const SkinFrame skin = skin_frame(mesh, p0, n0, fol);
+      const SkinFrame skin = follicle_frame(n, fol, p0, n0);
       before_up.push_back(skin.normal);
       if (simulated()) {
         const std::size_t i = prev.find(fol.id);
@@ -359,9 +388,27 @@ Generator::Turns Generator::turns_since_last_frame(
         const GroomValues v = groom_values(*sys.groom, fol.uv);
         before.push_back(groom_rachis(skin, v.length, v.inclination, v.polar, v.curvature));
       }
+      const bool in = n < now.size() && measured(n);
+      inside.push_back(in ? 1 : 0);
+      // Beyond the skin around it: the last frame's feather carried by the
+      // rotation of that skin, against this frame's.
+      if (n < now.size()) {
+        const glm::mat3 r =
+            patch_rotation(p0, n0, p1, n1, patches_[n], patch_scales_[n]);
+        const glm::vec3 t0 = r * bezier_unit_tangent(before.back(), 0.0f);
+        const glm::vec3 t1 = bezier_unit_tangent(now[n], 0.0f);
+        if (in)
+          turns.skin_turn = std::max(
+              turns.skin_turn,
+              double(std::atan2(glm::length(glm::cross(t0, t1)), glm::dot(t0, t1))) * 180.0 /
+                  3.14159265358979);
+        carried_before.push_back({before.back()[0], before.back()[0] + t0, before.back()[0] + t0,
+                                  before.back()[0] + t0});
+        carried_up.push_back(r * skin.normal);
+      }
       // In a crease the skin turns more than the skin around it lets it:
       // the rachis turn there, the turn of the skin around it taken out.
-      if (n < now.size()) {
+      if (in) {
         const glm::vec3 from = patch_normal(n0, patches_[n]), to = patch_normal(n1, patches_[n]);
         const glm::vec3 expected = carried(skin.normal, from, to);
         const float skin_turn =
@@ -377,8 +424,18 @@ Generator::Turns Generator::turns_since_last_frame(
       }
       ++n;
     }
+  if (before.size() != now.size() || carried_before.size() != now.size()) return turns;
+  // Only the measured follicles.
+  auto keep = [&](auto& v) {
+    std::size_t out = 0;
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (inside[i]) v[out++] = v[i];
+    v.resize(out);
+  };
+  keep(before), keep(before_up), keep(now), keep(now_up), keep(carried_before), keep(carried_up);
   turns.turn = max_turn_degrees_between(before, now);
   turns.twist = max_twist_degrees_between(before, before_up, now, now_up);
+  turns.skin_twist = max_twist_degrees_between(carried_before, carried_up, now, now_up);
   return turns;
 }
 
@@ -463,13 +520,14 @@ FrameStats Generator::write_frame(int frame) const {
 
   // Every feather of the frame first, so that solvers can see them all.
   std::vector<std::vector<Feather>> feathers(systems_.size());
+  std::size_t follicle = 0;  // over the systems, in order
   for (std::size_t s = 0; s < systems_.size(); ++s) {
     const System& sys = systems_[s];
     feathers[s].reserve(sys.follicles.size());
     for (const Follicle& fol : sys.follicles) {
       Feather f;
       for (std::size_t k = 0; k < times.size(); ++k) {
-        const SkinFrame skin = skin_frame(mesh, sample_points[k], sample_normals[k], fol);
+        const SkinFrame skin = follicle_frame(follicle, fol, sample_points[k], sample_normals[k]);
         Cubic3 rachis;
         if (simulated()) rachis = rachis_at(fol.id, times[k]);
         Feather fk = groom_feather(*sys.groom, fol, skin, simulated() ? &rachis : nullptr);
@@ -478,6 +536,7 @@ FrameStats Generator::write_frame(int frame) const {
         else
           f.poses.push_back(fk.poses[0]);
       }
+      ++follicle;
       feathers[s].push_back(std::move(f));
     }
   }
@@ -489,6 +548,8 @@ FrameStats Generator::write_frame(int frame) const {
     const Turns t = turns_since_last_frame(frame, feathers);
     st.max_rachis_turn_deg = t.turn;
     st.max_twist_deg = t.twist;
+    st.max_skin_turn_deg = t.skin_turn;
+    st.max_skin_twist_deg = t.skin_twist;
     st.max_crease_turn_deg = t.crease;
     st.creased = t.creased;
     st.seconds_measure += lap(clock);

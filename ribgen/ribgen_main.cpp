@@ -6,12 +6,14 @@
 #include "feathers/version.h"
 
 #include <CLI/CLI.hpp>
+#include <glm/vector_relational.hpp>
 
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <cstdio>
 #include <filesystem>
@@ -25,7 +27,7 @@ namespace {
 using namespace feathers;
 
 std::string stats_json(const FrameStats& s) {
-  char buf[800];
+  char buf[1024];
   std::snprintf(buf, sizeof buf,
                 "{\"frame\": %d, \"feathers\": %zu, \"skipped\": %zu, \"procedurals\": %zu, "
                 "\"groups\": %zu, \"bytes\": %zu, \"seconds\": %.6f, \"seconds_groom\": %.6f, "
@@ -33,13 +35,15 @@ std::string stats_json(const FrameStats& s) {
                 "\"cvs_inside_skin_before\": %zu, \"cvs_inside_skin_after\": %zu, "
                 "\"close_probes_before\": %zu, \"close_probes_after\": %zu, "
                 "\"close_pairs_before\": %lld, \"close_pairs_after\": %lld, "
-                "\"max_rachis_turn_deg\": %.4f, \"max_twist_deg\": %.4f, \"creased\": %zu, "
+                "\"max_rachis_turn_deg\": %.4f, \"max_twist_deg\": %.4f, \"max_skin_turn_deg\": %.4f, "
+                "\"max_skin_twist_deg\": %.4f, \"creased\": %zu, "
                 "\"max_crease_turn_deg\": %.4f}",
                 s.frame, s.feathers, s.skipped, s.procedurals, s.groups, s.bytes, s.seconds,
                 s.seconds_groom, s.seconds_barbs, s.seconds_interpenetration, s.seconds_measure,
                 s.cvs_inside_skin_before, s.cvs_inside_skin_after, s.close_probes_before,
                 s.close_probes_after, s.close_pairs_before, s.close_pairs_after,
-                s.max_rachis_turn_deg, s.max_twist_deg, s.creased, s.max_crease_turn_deg);
+                s.max_rachis_turn_deg, s.max_twist_deg, s.max_skin_turn_deg, s.max_skin_twist_deg,
+                s.creased, s.max_crease_turn_deg);
   return buf;
 }
 
@@ -91,8 +95,15 @@ int main(int argc, char** argv) {
                "earlier run over the frames before them) instead of simulating again");
   app.add_flag("--measure", measure,
                "with --stats, also measure close pairs of expanded barbs (close_pairs_before, "
-               "close_pairs_after) and the largest turn of a rachis since the last frame "
-               "(max_rachis_turn_deg): slow on large frames");
+               "close_pairs_after), and since the last frame the largest turn and twist of a "
+               "feather, absolute and beyond the skin around it (max_rachis_turn_deg, "
+               "max_twist_deg, max_skin_turn_deg, max_skin_twist_deg) and in creases "
+               "(creased, max_crease_turn_deg): slow on large frames");
+  std::vector<float> region;
+  app.add_option("--measure-region", region,
+                 "with --measure, the turn, twist and crease measures count only the follicles "
+                 "whose root on the rest shape lies in this box: XMIN YMIN ZMIN XMAX YMAX ZMAX")
+      ->expected(6);
   app.add_option("--shading", shading,
                  "how the feathers, skin and lights are shaded: rsl (Surface \"feather\", the "
                  "default), ris (PxrMarschnerHair, RenderMan 21 and later) or none (the scene's "
@@ -122,6 +133,16 @@ int main(int argc, char** argv) {
     options.archives_only = archives_only;
     options.bake = bake;
     options.measure = measure;
+    if (!region.empty()) {
+      if (!measure) throw InputError("--measure-region: only with --measure");
+      for (float v : region)
+        if (!std::isfinite(v)) throw InputError("--measure-region: the box must be finite numbers");
+      options.measure_region = true;
+      options.region_lo = {region[0], region[1], region[2]};
+      options.region_hi = {region[3], region[4], region[5]};
+      if (!glm::all(glm::lessThanEqual(options.region_lo, options.region_hi)))
+        throw InputError("--measure-region: each minimum must be at most its maximum");
+    }
     options.shading_mode = shading;
     options.shadows = shadows;
     options.deep_shadows = deep_shadows;

@@ -509,6 +509,56 @@ TEST_F(GroomTest, UnknownKeyAtEveryLevel) {
                "systems[1].xyzzy", "unknown key");
 }
 
+TEST_F(GroomTest, Solvers) {
+  const Groom d = read(minimal());
+  EXPECT_TRUE(d.solvers.barbs);
+  EXPECT_FALSE(d.solvers.interpenetration);
+  EXPECT_TRUE(d.solvers.coherence);
+  EXPECT_FALSE(d.solvers.slide);
+  EXPECT_FALSE(d.solvers.dynamics.enabled);
+  json g = minimal();
+  g["solvers"] = json::parse(R"({
+    "barbs": {"enabled": false, "offset": 0.05},
+    "interpenetration": {"enabled": true, "gap": 0.002, "iterations": 12},
+    "coherence": {"enabled": false, "max_turn": 30},
+    "slide": {"enabled": true},
+    "dynamics": {"enabled": true, "particles": 5, "substeps": 4, "damping": 0.2,
+                 "gravity": [0, -1, 0], "frame_rate": 30, "seed": 7, "preroll": 3,
+                 "wind": {"direction": [0, 0, 1], "strength": 2, "turbulence": 0.5}}})");
+  const Groom r = read(g);
+  EXPECT_FALSE(r.solvers.barbs);
+  EXPECT_FLOAT_EQ(r.solvers.skin_offset, 0.05f);
+  EXPECT_TRUE(r.solvers.interpenetration);
+  EXPECT_FLOAT_EQ(r.solvers.interpenetration_gap, 0.002f);
+  EXPECT_EQ(r.solvers.interpenetration_iterations, 12);
+  EXPECT_FALSE(r.solvers.coherence);
+  EXPECT_FLOAT_EQ(r.solvers.max_turn, 30.0f);
+  EXPECT_TRUE(r.solvers.slide);
+  EXPECT_TRUE(r.solvers.dynamics.enabled);
+  EXPECT_EQ(r.solvers.dynamics.particles, 5);
+  EXPECT_EQ(r.solvers.dynamics.substeps, 4);
+  EXPECT_FLOAT_EQ(r.solvers.dynamics.damping, 0.2f);
+  EXPECT_EQ(r.solvers.dynamics.gravity, glm::vec3(0, -1, 0));
+  EXPECT_FLOAT_EQ(r.solvers.dynamics.frame_rate, 30.0f);
+  EXPECT_EQ(r.solvers.dynamics.seed, 7u);
+  EXPECT_EQ(r.solvers.preroll, 3);
+  EXPECT_EQ(r.solvers.dynamics.wind_direction, glm::vec3(0, 0, 1));
+  EXPECT_FLOAT_EQ(r.solvers.dynamics.wind_strength, 2.0f);
+  EXPECT_FLOAT_EQ(r.solvers.dynamics.wind_turbulence, 0.5f);
+
+  auto with = [](const char* solvers) {
+    json x = minimal();
+    x["solvers"] = json::parse(solvers);
+    return x;
+  };
+  expect_error(with(R"({"slide": {"enable": true}})"), "solvers.slide.enable",
+               "unknown key (did you mean \"enabled\"?)");
+  expect_error(with(R"({"slide": {"enabled": 1}})"), "solvers.slide.enabled", "expected true or false");
+  expect_error(with(R"({"slide": true})"), "solvers.slide", "object");
+  expect_error(with(R"({"slid": {}})"), "solvers.slid", "unknown key");
+  expect_error(with(R"({"coherence": {"max_turn": 200}})"), "solvers.coherence.max_turn", "");
+}
+
 TEST_F(GroomTest, VersionIsCheckedFirst) {
   json g = minimal();
   g["version"] = 2;

@@ -6,8 +6,10 @@
 #include <gtest/gtest.h>
 
 #include <glm/geometric.hpp>
+#include <glm/gtc/matrix_transform.hpp>
 
 #include <cmath>
+#include <limits>
 
 namespace {
 
@@ -182,6 +184,99 @@ TEST(SkinPatches, PatchNormalAndCarriedFrame) {
   EXPECT_EQ(same.normal, f.normal);
   EXPECT_EQ(same.tangent, f.tangent);
   EXPECT_LT(glm::length(carried(glm::vec3(0, 0, 1), {0, 1, 0}, {-1, 0, 0}) - glm::vec3(0, 0, 1)), 1e-6f);
+}
+
+/// A flat 5 x 5 grid of skin in the xz plane (normals +y), and its points
+/// under the linear map m about the origin, with the normals it carries.
+struct Patch {
+  std::vector<glm::vec3> p0, n0, p1, n1;
+  std::vector<std::uint32_t> all;
+};
+Patch mapped_grid(const glm::mat3& m) {
+  Patch g;
+  for (int j = 0; j < 5; ++j)
+    for (int i = 0; i < 5; ++i) {
+      const glm::vec3 p(float(i) * 0.5f - 1.0f, 0.0f, float(j) * 0.5f - 1.0f);
+      g.p0.push_back(p);
+      g.n0.push_back({0, 1, 0});
+      g.p1.push_back(m * p + glm::vec3(3, -2, 7));  // moved away, too
+      g.n1.push_back(glm::normalize(glm::transpose(glm::inverse(m)) * glm::vec3(0, 1, 0)));
+      g.all.push_back(std::uint32_t(g.all.size()));
+    }
+  return g;
+}
+
+float max_difference(const glm::mat3& a, const glm::mat3& b) {
+  float d = 0.0f;
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r) d = std::max(d, std::fabs(a[c][r] - b[c][r]));
+  return d;
+}
+
+TEST(PatchRotation, RecoversARigidTurnEvenAboutTheNormalOfAFlatPatch) {
+  // 40 degrees about the patch's own normal (which the flat points alone
+  // cannot tell from a mirror), then 25 about x.
+  const glm::mat3 r = glm::mat3(glm::rotate(glm::mat4(1.0f), 25.0f * kPi / 180.0f, glm::vec3(1, 0, 0))) *
+                      glm::mat3(glm::rotate(glm::mat4(1.0f), 40.0f * kPi / 180.0f, glm::vec3(0, 1, 0)));
+  const Patch g = mapped_grid(r);
+  const glm::mat3 got = patch_rotation(g.p0, g.n0, g.p1, g.n1, g.all, 0.5f);
+  EXPECT_LT(max_difference(got, r), 1e-5f);
+  EXPECT_NEAR(rotation_degrees(got), rotation_degrees(r), 1e-3f);
+  EXPECT_NEAR(rotation_degrees(glm::mat3(glm::rotate(glm::mat4(1.0f), 1.0f, glm::vec3(0, 0, 1)))),
+              180.0f / kPi, 1e-3f);
+}
+
+TEST(PatchRotation, AShearTurnsThePatchByItsPolarRotation) {
+  // x' = x, z' = z + x: the polar rotation of [[1 0] [1 1]] turns by
+  // atan(1 / 2) about the normal, half way between the two lines the shear
+  // tilts and keeps.
+  glm::mat3 shear(1.0f);
+  shear[0][2] = 1.0f;  // column x gains z
+  const Patch g = mapped_grid(shear);
+  const glm::mat3 got = patch_rotation(g.p0, g.n0, g.p1, g.n1, g.all, 0.5f);
+  EXPECT_NEAR(rotation_degrees(got), std::atan(0.5f) * 180.0f / kPi, 0.05f);
+  EXPECT_LT(glm::length(got * glm::vec3(0, 1, 0) - glm::vec3(0, 1, 0)), 1e-4f) << "about the normal";
+  EXPECT_NEAR(glm::determinant(got), 1.0f, 1e-5f);
+}
+
+TEST(PatchRotation, IdentityWhenThereIsNoRotation) {
+  const Patch g = mapped_grid(glm::mat3(1.0f));
+  const glm::mat3 id(1.0f);
+  EXPECT_LT(max_difference(patch_rotation(g.p0, g.n0, g.p1, g.n1, g.all, 0.5f), id), 1e-6f);
+  // Empty, out of range, a bad scale, a mirror, a collapse: identity.
+  EXPECT_EQ(patch_rotation(g.p0, g.n0, g.p1, g.n1, {}, 0.5f), id);
+  EXPECT_EQ(patch_rotation(g.p0, g.n0, g.p1, g.n1, {1000, 2000}, 0.5f), id);
+  EXPECT_EQ(patch_rotation(g.p0, g.n0, g.p1, g.n1, g.all, 0.0f), id);
+  EXPECT_EQ(patch_rotation(g.p0, g.n0, g.p1, g.n1, g.all, std::nanf("")), id);
+  Patch mirrored = mapped_grid(glm::mat3(glm::vec3(-1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(0, 0, 1)));
+  for (glm::vec3& n : mirrored.n1) n = {0, 1, 0};
+  EXPECT_EQ(patch_rotation(mirrored.p0, mirrored.n0, mirrored.p1, mirrored.n1, mirrored.all, 0.5f), id);
+  std::vector<glm::vec3> same(g.p0.size(), glm::vec3(1, 1, 1)), none(g.p0.size(), glm::vec3(0.0f));
+  EXPECT_EQ(patch_rotation(g.p0, g.n0, same, none, g.all, 0.5f), id);
+  std::vector<glm::vec3> bad = g.p1;
+  bad[3].x = std::numeric_limits<float>::infinity();
+  EXPECT_EQ(patch_rotation(g.p0, g.n0, bad, g.n1, g.all, 0.5f), id);
+}
+
+TEST(SlidFrame, TheTangentFollowsTheRotationOnTheLocalSkin) {
+  const SkinFrame rest = flat_skin();
+  SkinFrame local = flat_skin(glm::vec3(5, 5, 5));
+  local.normal = glm::normalize(glm::vec3(0.1f, 1.0f, 0.0f));
+  local.tangent = glm::normalize(glm::cross(local.normal, glm::vec3(0, 0, 1)));
+  local.bitangent = glm::cross(local.normal, local.tangent);
+  const glm::mat3 r(glm::rotate(glm::mat4(1.0f), 30.0f * kPi / 180.0f, glm::vec3(0, 1, 0)));
+  const SkinFrame s = slid_frame(local, rest, r);
+  EXPECT_EQ(s.position, local.position);
+  EXPECT_EQ(s.normal, local.normal);
+  EXPECT_NEAR(glm::dot(s.tangent, s.normal), 0.0f, 1e-6f);
+  EXPECT_NEAR(glm::length(s.tangent), 1.0f, 1e-6f);
+  EXPECT_LT(glm::length(s.bitangent - glm::cross(s.normal, s.tangent)), 1e-6f);
+  EXPECT_NEAR(angle_deg(s.tangent, local.tangent), 30.0f, 1.0f);
+  // A rotation that stands the tangent on the normal leaves local's own.
+  const glm::mat3 up(glm::rotate(glm::mat4(1.0f), 0.5f * kPi, glm::vec3(0, 0, 1)));
+  SkinFrame flat = flat_skin();
+  const SkinFrame t = slid_frame(flat, rest, up);
+  EXPECT_EQ(t.tangent, flat.tangent);
 }
 
 }  // namespace

@@ -326,32 +326,51 @@ TEST(RibgenSolvers, InterpenetrationReducesCloseCvs) {
 
 namespace {
 
-/// A strip of two quads that folds 90 degrees along its middle between
-/// frames 1 and 2, written as an OBJ sequence with a groom of one feather on
-/// the folding half.
-fs::path write_crease(const fs::path& dir) {
+/// A flat grid of columns x rows vertices in the xz plane from (x0, 0, z0),
+/// `step` apart, u along x and v along z over [0, 1], of quads.
+Mesh grid_mesh(int columns, int rows, float x0, float z0, float step) {
   Mesh m;
-  for (int j = 0; j < 2; ++j)
-    for (int i = 0; i < 3; ++i) {
-      m.points.push_back({float(i) - 1.0f, 0.0f, float(j)});
-      m.uvs.push_back({float(i) / 2.0f, float(j)});
+  for (int j = 0; j < rows; ++j)
+    for (int i = 0; i < columns; ++i) {
+      m.points.push_back({x0 + float(i) * step, 0.0f, z0 + float(j) * step});
+      m.uvs.push_back({float(i) / float(columns - 1), float(j) / float(rows - 1)});
     }
-  for (int i = 0; i < 2; ++i) {
-    m.polygon_sizes.push_back(4);
-    for (int v : {i, i + 3, i + 4, i + 1}) {
-      m.polygon_vertices.push_back(v);
-      m.polygon_uvs.push_back(v);
+  for (int j = 0; j + 1 < rows; ++j)
+    for (int i = 0; i + 1 < columns; ++i) {
+      const int a = j * columns + i;
+      m.polygon_sizes.push_back(4);
+      for (int v : {a, a + columns, a + columns + 1, a + 1}) {
+        m.polygon_vertices.push_back(v);
+        m.polygon_uvs.push_back(v);
+      }
     }
-  }
-  write_obj((dir / "strip.0001.obj").string(), m, m.points);
+  return m;
+}
+
+/// Frames 1 and 2 of `name` (m, then m with the points `second`) as an OBJ
+/// sequence, and its groom: one feather at `uv` of this length and
+/// inclination, straight.
+fs::path write_two_frames(const fs::path& dir, const std::string& name, const Mesh& m,
+                          const std::vector<glm::vec3>& second, const std::string& uv,
+                          const std::string& length, const std::string& inclination) {
+  write_obj((dir / (name + ".0001.obj")).string(), m, m.points);
+  write_obj((dir / (name + ".0002.obj")).string(), m, second);
+  const fs::path groom = dir / (name + ".groom.json");
+  std::ofstream(groom) << "{\"cache\": {\"obj_sequence\": \"" << name
+                       << ".####.obj\"}, \"frames\": \"1-2\", \"name\": \"" << name
+                       << "\", \"systems\": [{\"density\": 0, \"follicles\": [" << uv
+                       << "], \"length\": " << length << ", \"inclination\": " << inclination
+                       << ", \"curvature\": 0, \"barbs\": 4}]}";
+  return groom;
+}
+
+/// A strip of two quads that folds 90 degrees along its middle between
+/// frames 1 and 2, with one feather on the folding half.
+fs::path write_crease(const fs::path& dir) {
+  const Mesh m = grid_mesh(3, 2, -1.0f, 0.0f, 1.0f);
   std::vector<glm::vec3> folded = m.points;
   for (int j = 0; j < 2; ++j) folded[std::size_t(j * 3 + 2)] = {0.0f, 1.0f, float(j)};
-  write_obj((dir / "strip.0002.obj").string(), m, folded);
-  const fs::path groom = dir / "strip.groom.json";
-  std::ofstream(groom) << R"({"cache": {"obj_sequence": "strip.####.obj"}, "frames": "1-2",
-    "name": "strip", "systems": [{"density": 0, "follicles": [[0.8, 0.5]], "length": 0.3,
-    "inclination": 30, "curvature": 0, "barbs": 4}]})";
-  return groom;
+  return write_two_frames(dir, "strip", m, folded, "[0.8, 0.5]", "0.3", "30");
 }
 
 TEST(RibgenSolvers, CoherenceKeepsACreaseFromFlickingAFeather) {
@@ -403,6 +422,69 @@ TEST(RibgenSolvers, CoherenceLetsAPartThatTurnsWholeCarryItsFeathers) {
   EXPECT_EQ(st.creased, 0u);
   EXPECT_NEAR(st.max_rachis_turn_deg, 90.0, 0.5);
   EXPECT_LT(st.max_crease_turn_deg, 0.5);
+}
+
+/// A flat 5 x 5 grid of skin (xz plane, u along x, v along z) sheared in
+/// frame 2, z' = z + 0.6 x, as skin shears where a neck twists; a groom of
+/// one feather at its centre, lying along +u.
+fs::path write_shear(const fs::path& dir) {
+  const Mesh m = grid_mesh(5, 5, -1.0f, -1.0f, 0.5f);
+  std::vector<glm::vec3> sheared = m.points;
+  for (glm::vec3& p : sheared) p.z += 0.6f * p.x;
+  return write_two_frames(dir, "sheet", m, sheared, "[0.5, 0.5]", "0.9", "10");
+}
+
+TEST(RibgenSolvers, SlideKeepsAFeatherWithTheShearedSkinAroundIt) {
+  TempDir dir;
+  const fs::path groom_path = write_shear(dir.path);
+  const float pi = 3.14159265358979f;
+  FrameStats st[2];
+  for (int slide = 0; slide < 2; ++slide) {
+    Groom groom = read_groom(groom_path.string());
+    groom.solvers.coherence = false;  // its limit would hide the swing
+    groom.solvers.slide = slide == 1;
+    TempDir out;
+    RibgenOptions o = options_for(out.path);
+    o.measure = true;
+    Generator gen(groom, o);
+    ASSERT_FALSE(gen.simulated());
+    gen.write_frame(1);
+    st[slide] = gen.write_frame(2);
+  }
+  // The UV frame under the root swings with the sheared +u lines, atan(0.6)
+  // (31 degrees); the skin around it turns by its polar rotation, atan(0.3)
+  // (16.7 degrees).
+  const double local = std::atan(0.6) * 180.0 / pi, around = std::atan(0.3) * 180.0 / pi;
+  EXPECT_NEAR(st[0].max_rachis_turn_deg, local, 0.5);
+  EXPECT_NEAR(st[0].max_skin_turn_deg, local - around, 0.5);
+  // Slid, the feather turns with the skin around it, and not beyond it.
+  EXPECT_NEAR(st[1].max_rachis_turn_deg, around, 0.5);
+  EXPECT_LT(st[1].max_skin_turn_deg, 0.5);
+  EXPECT_LT(st[1].max_skin_twist_deg, 0.5);
+}
+
+TEST(RibgenSolvers, MeasureRegionCountsOnlyTheFolliclesInIt) {
+  TempDir dir;
+  const fs::path groom_path = write_shear(dir.path);
+  Groom groom = read_groom(groom_path.string());
+  groom.solvers.coherence = false;
+  for (int inside = 0; inside < 2; ++inside) {
+    TempDir out;
+    RibgenOptions o = options_for(out.path);
+    o.measure = true;
+    o.measure_region = true;
+    // The follicle's rest root is the origin.
+    o.region_lo = inside ? glm::vec3(-0.1f) : glm::vec3(0.5f);
+    o.region_hi = inside ? glm::vec3(0.1f) : glm::vec3(1.0f);
+    Generator gen(groom, o);
+    gen.write_frame(1);
+    const FrameStats st = gen.write_frame(2);
+    if (inside)
+      EXPECT_GT(st.max_rachis_turn_deg, 20.0);
+    else
+      EXPECT_EQ(st.max_rachis_turn_deg, 0.0) << "no follicle measured";
+    EXPECT_EQ(st.feathers, 1u) << "the region only narrows the measures";
+  }
 }
 
 // ---------------------------------------------------------------------------

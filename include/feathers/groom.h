@@ -118,6 +118,11 @@ struct SolverSettings {
   int interpenetration_iterations = 64;
   bool coherence = true;       ///< limit how far a follicle's frame turns in one frame
   float max_turn = 15.0f;      ///< degrees per frame, beyond the turn of the skin around the follicle
+  /// Feathers follow the skin around them (patch_rotation from the rest
+  /// shape carries their direction) rather than the UV frame under their
+  /// root: where the skin twists and shears, as on a turning neck, they slide
+  /// with it instead of swinging about their roots.
+  bool slide = false;
   DynamicsSettings dynamics = [] {
     DynamicsSettings d;
     d.enabled = false;

@@ -9,6 +9,8 @@
 #include "feathers/mesh.h"
 #include "feathers/placement.h"
 
+#include <glm/mat3x3.hpp>
+
 #include <vector>
 
 namespace feathers {
@@ -57,6 +59,31 @@ SkinFrame carried_frame(const SkinFrame& f, const glm::vec3& from, const glm::ve
 
 /// v turned by the least rotation that takes unit `from` to unit `to`.
 glm::vec3 carried(const glm::vec3& v, const glm::vec3& from, const glm::vec3& to);
+
+/// The rotation that best carries the skin around a follicle from one shape
+/// to another (points and vertex normals of the same mesh, over the patch's
+/// vertices): the rotation R that minimises the summed squared distances
+/// between R (p - centre) and their new places, each vertex counted twice,
+/// at its point and at its point lifted by `scale` along its normal, so that
+/// a flat patch has one (the rotational part of the polar decomposition of
+/// their cross-covariance). Identity when the patch is empty, degenerate or
+/// mirrored, or `scale` is not positive and finite.
+glm::mat3 patch_rotation(const std::vector<glm::vec3>& from_points,
+                         const std::vector<glm::vec3>& from_normals,
+                         const std::vector<glm::vec3>& to_points,
+                         const std::vector<glm::vec3>& to_normals,
+                         const std::vector<std::uint32_t>& patch, float scale);
+
+/// The angle of a rotation, in degrees (0 .. 180).
+float rotation_degrees(const glm::mat3& rotation);
+
+/// `local` (the skin frame at the follicle now) with its tangent turned to
+/// follow the skin around the follicle rather than the UV frame under it:
+/// rest's tangent carried by `rotation` (patch_rotation from the rest shape)
+/// and made perpendicular to local's normal; local's own when that is
+/// degenerate. The position and normal are local's: the feather still
+/// grows from the skin under it.
+SkinFrame slid_frame(const SkinFrame& local, const SkinFrame& rest, const glm::mat3& rotation);
 
 /// The rachis in a skin frame: it leaves the skin in the direction `polar`
 /// degrees about the normal from the tangent (toward the bitangent), rising

@@ -17,6 +17,7 @@
 
 #include "feathers/cache.h"
 #include "feathers/groom.h"
+#include "feathers/grooming.h"
 #include "feathers/placement.h"
 
 #include <functional>
@@ -61,6 +62,11 @@ struct RibgenOptions {
   /// Also measure, for FrameStats: close pairs of expanded barbs
   /// (close_pairs_before/after) and max_rachis_turn_deg. Costly on large frames.
   bool measure = false;
+  /// With measure: the turn, twist and crease measures count only the
+  /// follicles whose root on the rest shape lies in the box [region_lo,
+  /// region_hi] (e.g. a neck); close pairs count every feather.
+  bool measure_region = false;
+  glm::vec3 region_lo{0.0f}, region_hi{0.0f};
 };
 
 struct FrameStats {
@@ -86,6 +92,12 @@ struct FrameStats {
   long long close_pairs_after = -1;
   double max_rachis_turn_deg = 0.0;        ///< with measure: the largest turn of a rachis root since the last frame
   double max_twist_deg = 0.0;              ///< with measure: the largest twist of a feather about its rachis since the last frame
+  /// With measure: the largest turn of a rachis root, and the largest twist
+  /// of a feather about its rachis, since the last frame beyond those of the
+  /// skin around it (patch_rotation carries the last frame's feather): how
+  /// far feathers swing or roll on the skin rather than move with it.
+  double max_skin_turn_deg = 0.0;
+  double max_skin_twist_deg = 0.0;
   /// With measure: the follicles in the creased region (whose skin normal
   /// turned more than the coherence limit beyond the turn of the skin around
   /// them since the last frame) and the largest turn of their rachis roots
@@ -137,15 +149,27 @@ class Generator {
   /// around them (patches_), the largest turn of a rachis root beyond it.
   struct Turns {
     double turn = 0.0, twist = 0.0, crease = 0.0;
+    double skin_turn = 0.0, skin_twist = 0.0;  ///< the turn and twist beyond the skin around
     std::size_t creased = 0;
   };
   Turns turns_since_last_frame(int frame, const std::vector<std::vector<Feather>>& feathers) const;
+  /// The skin frame of follicle n (systems in order) on a shape of the
+  /// mesh: skin_frame, slid with the skin around it (slid_frame) when the
+  /// groom's solvers.slide is on.
+  SkinFrame follicle_frame(std::size_t n, const Follicle& fol, const std::vector<glm::vec3>& points,
+                           const std::vector<glm::vec3>& normals) const;
 
   Groom groom_;
   RibgenOptions options_;
   /// Per follicle (systems in order): the rest vertices around it
   /// (skin_patches, a feather's length across).
   std::vector<std::vector<std::uint32_t>> patches_;
+  std::vector<float> patch_scales_;  ///< per follicle: its feather's length
+  std::vector<glm::vec3> rest_roots_;  ///< per follicle: its root on the rest shape
+  /// The rest shape (groom's rest_frame) with its vertex normals, and each
+  /// follicle's skin frame on it.
+  std::vector<glm::vec3> rest_points_, rest_normals_;
+  std::vector<SkinFrame> rest_frames_;
   std::unique_ptr<AnimationCache> cache_;
   std::vector<System> systems_;
 };

@@ -25,7 +25,8 @@ check "--stats prints one JSON line per frame" "[ \$(wc -l <'$tmp/stats') = 2 ]"
 for key in frame feathers procedurals bytes seconds seconds_groom seconds_barbs \
            seconds_interpenetration seconds_measure cvs_inside_skin_before cvs_inside_skin_after \
            close_probes_before close_probes_after close_pairs_before close_pairs_after \
-           max_rachis_turn_deg max_twist_deg creased max_crease_turn_deg; do
+           max_rachis_turn_deg max_twist_deg max_skin_turn_deg max_skin_twist_deg creased \
+           max_crease_turn_deg; do
   check "--stats has the key $key" "grep -q '\"$key\": ' '$tmp/stats'"
 done
 check "--stats: the parts of seconds add up to no more than the whole" \
@@ -75,6 +76,15 @@ check "a bad frame range fails and names it" "[ $rc != 0 ] && grep -q \"frame ra
 
 "$bin" "$tiny" --out "$tmp/k" --threads -3 >"$tmp/err" 2>&1; rc=$?
 check "a bad thread count is refused" "[ $rc != 0 ]"
+
+"$bin" "$tiny" --out "$tmp/r1" --measure-region 0 0 0 1 1 1 >"$tmp/err" 2>&1; rc=$?
+check "--measure-region without --measure is refused" "[ $rc != 0 ] && grep -q 'only with --measure' '$tmp/err' && [ ! -e '$tmp/r1/tiny.0001.rib' ]"
+"$bin" "$tiny" --out "$tmp/r2" --measure --measure-region 0 0 0 1 -1 1 >"$tmp/err" 2>&1; rc=$?
+check "--measure-region with a minimum above its maximum is refused" "[ $rc != 0 ] && grep -q 'at most its maximum' '$tmp/err'"
+"$bin" "$tiny" --out "$tmp/r3" --stats --measure --measure-region -100 -100 -100 100 100 100 >"$tmp/stats3" 2>/dev/null; rc=$?
+"$bin" "$tiny" --out "$tmp/r4" --stats --measure >"$tmp/stats4" 2>/dev/null
+check "--measure-region around everything measures as without it" \
+  "[ $rc = 0 ] && [ \$(wc -l <'$tmp/stats3') = 2 ] && diff <(grep -o '\"max_[a-z_]*\": [0-9.]*' '$tmp/stats3') <(grep -o '\"max_[a-z_]*\": [0-9.]*' '$tmp/stats4') >/dev/null"
 
 # Shading and shadows.
 check "--help documents --shading and --shadows" "grep -q -- --shading '$tmp/help' && grep -q -- --shadows '$tmp/help'"
