@@ -915,7 +915,10 @@ nlohmann::ordered_json groom(double body_spacing, double wing_spacing) {
   body["polar"] = 0;
   body["roll"] = 0;
   body["curvature"] = 14;
-  body["stiffness"] = 0.4;
+  // Feathers are stiff: a goal spring of 8 Hz on the body and 18 Hz on the
+  // wings (RachisDynamics::goal_spring), so that with dynamics on they
+  // follow the wing's flick at frame 31 instead of flapping behind it.
+  body["stiffness"] = 0.8;
   body["barbs"] = 45;
   body["color"] = {{"map", "maps/color.exr"}, {"scale", 1}};
   body["vane"] = vane({0.15, 0.35, 0.7, 1.0}, {0.22, 0.3, 0.24, 0.06}, {75, 60, 42, 20}, {30, 22, 15, 5},
@@ -931,7 +934,7 @@ nlohmann::ordered_json groom(double body_spacing, double wing_spacing) {
   wings["polar"] = 0;
   wings["roll"] = 0;
   wings["curvature"] = 6;
-  wings["stiffness"] = 0.7;
+  wings["stiffness"] = 0.9;
   wings["barbs"] = 70;
   wings["color"] = {{"map", "maps/color.exr"}, {"scale", 1}};
   wings["vane"] = vane({0.1, 0.3, 0.75, 1.0}, {0.08, 0.13, 0.11, 0.02}, {60, 38, 26, 12}, {15, 10, 8, 3},
@@ -943,7 +946,10 @@ nlohmann::ordered_json groom(double body_spacing, double wing_spacing) {
   g["systems"] = {body, wings};
   // The neck twists as the head turns: its feathers follow the skin around
   // them rather than the UV frame under their roots.
-  g["solvers"] = {{"slide", {{"enabled", true}}}};
+  // The wing's shoulder creases as it flicks up 80 degrees at frame 31: the
+  // feathers there follow the crease at 10 degrees a frame beyond the skin
+  // around them.
+  g["solvers"] = {{"coherence", {{"max_turn", 10}}}, {"slide", {{"enabled", true}}}};
   return g;
 }
 

@@ -420,6 +420,15 @@ Generator::Turns Generator::turns_since_last_frame(
           turns.crease = std::max(
               turns.crease,
               double(std::atan2(glm::length(glm::cross(t0, t1)), glm::dot(t0, t1))) * 180.0 / 3.14159265358979);
+          // The whole feather: its chord, root to tip.
+          const glm::vec3 c0 = carried(before[n][3] - before[n][0], from, to);
+          const glm::vec3 c1 = now[n][3] - now[n][0];
+          const float lc = glm::length(c0) * glm::length(c1);
+          if (lc > 0.0f && std::isfinite(lc))
+            turns.crease_chord = std::max(
+                turns.crease_chord,
+                double(std::atan2(glm::length(glm::cross(c0, c1)), glm::dot(c0, c1))) * 180.0 /
+                    3.14159265358979);
         }
       }
       ++n;
@@ -551,6 +560,7 @@ FrameStats Generator::write_frame(int frame) const {
     st.max_skin_turn_deg = t.skin_turn;
     st.max_skin_twist_deg = t.skin_twist;
     st.max_crease_turn_deg = t.crease;
+    st.max_crease_chord_turn_deg = t.crease_chord;
     st.creased = t.creased;
     st.seconds_measure += lap(clock);
   }

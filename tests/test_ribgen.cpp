@@ -390,6 +390,8 @@ TEST(RibgenSolvers, CoherenceKeepsACreaseFromFlickingAFeather) {
     const FrameStats st = gen.write_frame(2);
     EXPECT_EQ(st.creased, 1u) << "the follicle lies in the crease";
     turn[coherent] = st.max_crease_turn_deg;
+    EXPECT_NEAR(st.max_crease_chord_turn_deg, st.max_crease_turn_deg, 0.5)
+        << "a straight feather's chord turns as its root";
   }
   // The skin under the feather turns 90 degrees and the strip around it (all
   // of it: the patch is a feather's length across, at least 8 vertices)

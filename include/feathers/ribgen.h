@@ -104,6 +104,10 @@ struct FrameStats {
   /// beyond that of the skin around them.
   std::size_t creased = 0;
   double max_crease_turn_deg = 0.0;
+  /// With measure: the same for the whole feather, its chord from root to
+  /// tip, which the dynamics' inertia holds back where the follicle holds
+  /// the root.
+  double max_crease_chord_turn_deg = 0.0;
 };
 
 class Generator {
@@ -148,7 +152,7 @@ class Generator {
   /// whose skin normal turned more than max_turn beyond the turn of the skin
   /// around them (patches_), the largest turn of a rachis root beyond it.
   struct Turns {
-    double turn = 0.0, twist = 0.0, crease = 0.0;
+    double turn = 0.0, twist = 0.0, crease = 0.0, crease_chord = 0.0;
     double skin_turn = 0.0, skin_twist = 0.0;  ///< the turn and twist beyond the skin around
     std::size_t creased = 0;
   };
