@@ -424,11 +424,18 @@ Generator::Turns Generator::turns_since_last_frame(
           const glm::vec3 c0 = carried(before[n][3] - before[n][0], from, to);
           const glm::vec3 c1 = now[n][3] - now[n][0];
           const float lc = glm::length(c0) * glm::length(c1);
-          if (lc > 0.0f && std::isfinite(lc))
+          if (lc > 0.0f && std::isfinite(lc)) {
             turns.crease_chord = std::max(
                 turns.crease_chord,
                 double(std::atan2(glm::length(glm::cross(c0, c1)), glm::dot(c0, c1))) * 180.0 /
                     3.14159265358979);
+            // And in the world, the skin's own turn left in.
+            const glm::vec3 w0 = before[n][3] - before[n][0];
+            turns.crease_chord_world = std::max(
+                turns.crease_chord_world,
+                double(std::atan2(glm::length(glm::cross(w0, c1)), glm::dot(w0, c1))) * 180.0 /
+                    3.14159265358979);
+          }
         }
       }
       ++n;
@@ -561,6 +568,7 @@ FrameStats Generator::write_frame(int frame) const {
     st.max_skin_twist_deg = t.skin_twist;
     st.max_crease_turn_deg = t.crease;
     st.max_crease_chord_turn_deg = t.crease_chord;
+    st.max_crease_chord_world_turn_deg = t.crease_chord_world;
     st.creased = t.creased;
     st.seconds_measure += lap(clock);
   }

@@ -37,13 +37,15 @@ std::string stats_json(const FrameStats& s) {
                 "\"close_pairs_before\": %lld, \"close_pairs_after\": %lld, "
                 "\"max_rachis_turn_deg\": %.4f, \"max_twist_deg\": %.4f, \"max_skin_turn_deg\": %.4f, "
                 "\"max_skin_twist_deg\": %.4f, \"creased\": %zu, "
-                "\"max_crease_turn_deg\": %.4f, \"max_crease_chord_turn_deg\": %.4f}",
+                "\"max_crease_turn_deg\": %.4f, \"max_crease_chord_turn_deg\": %.4f, "
+                "\"max_crease_chord_world_turn_deg\": %.4f}",
                 s.frame, s.feathers, s.skipped, s.procedurals, s.groups, s.bytes, s.seconds,
                 s.seconds_groom, s.seconds_barbs, s.seconds_interpenetration, s.seconds_measure,
                 s.cvs_inside_skin_before, s.cvs_inside_skin_after, s.close_probes_before,
                 s.close_probes_after, s.close_pairs_before, s.close_pairs_after,
                 s.max_rachis_turn_deg, s.max_twist_deg, s.max_skin_turn_deg, s.max_skin_twist_deg,
-                s.creased, s.max_crease_turn_deg, s.max_crease_chord_turn_deg);
+                s.creased, s.max_crease_turn_deg, s.max_crease_chord_turn_deg,
+                s.max_crease_chord_world_turn_deg);
   return buf;
 }
 
@@ -98,7 +100,8 @@ int main(int argc, char** argv) {
                "close_pairs_after), and since the last frame the largest turn and twist of a "
                "feather, absolute and beyond the skin around it (max_rachis_turn_deg, "
                "max_twist_deg, max_skin_turn_deg, max_skin_twist_deg) and in creases "
-               "(creased, max_crease_turn_deg, max_crease_chord_turn_deg): slow on large frames");
+               "(creased, max_crease_turn_deg, max_crease_chord_turn_deg, "
+               "max_crease_chord_world_turn_deg): slow on large frames");
   std::vector<float> region;
   app.add_option("--measure-region", region,
                  "with --measure, the turn, twist and crease measures count only the follicles "

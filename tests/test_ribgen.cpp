@@ -392,6 +392,9 @@ TEST(RibgenSolvers, CoherenceKeepsACreaseFromFlickingAFeather) {
     turn[coherent] = st.max_crease_turn_deg;
     EXPECT_NEAR(st.max_crease_chord_turn_deg, st.max_crease_turn_deg, 0.5)
         << "a straight feather's chord turns as its root";
+    // The strip around it turns about half as far as the skin under it, so
+    // in the world the chord turns by that and the turn beyond it together.
+    EXPECT_GT(st.max_crease_chord_world_turn_deg, st.max_crease_chord_turn_deg);
   }
   // The skin under the feather turns 90 degrees and the strip around it (all
   // of it: the patch is a feather's length across, at least 8 vertices)

@@ -108,6 +108,9 @@ struct FrameStats {
   /// tip, which the dynamics' inertia holds back where the follicle holds
   /// the root.
   double max_crease_chord_turn_deg = 0.0;
+  /// With measure: the largest turn of that chord in the world, the skin's
+  /// own turn left in: what inertia holds back when the skin jerks.
+  double max_crease_chord_world_turn_deg = 0.0;
 };
 
 class Generator {
@@ -152,7 +155,7 @@ class Generator {
   /// whose skin normal turned more than max_turn beyond the turn of the skin
   /// around them (patches_), the largest turn of a rachis root beyond it.
   struct Turns {
-    double turn = 0.0, twist = 0.0, crease = 0.0, crease_chord = 0.0;
+    double turn = 0.0, twist = 0.0, crease = 0.0, crease_chord = 0.0, crease_chord_world = 0.0;
     double skin_turn = 0.0, skin_twist = 0.0;  ///< the turn and twist beyond the skin around
     std::size_t creased = 0;
   };
