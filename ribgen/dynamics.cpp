@@ -632,19 +632,20 @@ glm::vec3 coherent_tangent(const glm::vec3& previous_tangent, const glm::vec3& t
   return glm::normalize(out - glm::dot(out, normal) * normal);
 }
 
+float degrees_between(const glm::vec3& a, const glm::vec3& b) {
+  const double s = double(glm::length(glm::cross(a, b)));
+  const double c = double(glm::dot(a, b));
+  return float(std::atan2(s, c) * 180.0 / kPi);
+}
+
 float max_turn_degrees_between(const std::vector<Cubic3>& a, const std::vector<Cubic3>& b) {
   if (a.size() != b.size())
     throw std::invalid_argument("max_turn_degrees_between: " + std::to_string(a.size()) +
                                 " and " + std::to_string(b.size()) + " rachises");
-  double worst = 0.0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    const glm::vec3 ta = bezier_unit_tangent(a[i], 0.0f), tb = bezier_unit_tangent(b[i], 0.0f);
-    // atan2 of |cross| and dot: accurate for small and large angles alike.
-    const double s = double(glm::length(glm::cross(ta, tb)));
-    const double c = double(glm::dot(ta, tb));
-    worst = std::max(worst, std::atan2(s, c) * 180.0 / kPi);
-  }
-  return float(worst);
+  float worst = 0.0f;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    worst = std::max(worst, degrees_between(bezier_unit_tangent(a[i], 0.0f), bezier_unit_tangent(b[i], 0.0f)));
+  return worst;
 }
 
 float max_twist_degrees_between(const std::vector<Cubic3>& a, const std::vector<glm::vec3>& na,

@@ -193,11 +193,6 @@ glm::mat3 patch_rotation(const std::vector<glm::vec3>& from_points,
   return glm::mat3(x);
 }
 
-float rotation_degrees(const glm::mat3& r) {
-  const float c = 0.5f * (r[0][0] + r[1][1] + r[2][2] - 1.0f);
-  return std::acos(std::clamp(c, -1.0f, 1.0f)) / kRadians;
-}
-
 SkinFrame slid_frame(const SkinFrame& local, const SkinFrame& rest, const glm::mat3& rotation) {
   SkinFrame out = local;
   glm::vec3 t = rotation * rest.tangent;

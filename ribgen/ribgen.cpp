@@ -397,11 +397,7 @@ Generator::Turns Generator::turns_since_last_frame(
             patch_rotation(p0, n0, p1, n1, patches_[n], patch_scales_[n]);
         const glm::vec3 t0 = r * bezier_unit_tangent(before.back(), 0.0f);
         const glm::vec3 t1 = bezier_unit_tangent(now[n], 0.0f);
-        if (in)
-          turns.skin_turn = std::max(
-              turns.skin_turn,
-              double(std::atan2(glm::length(glm::cross(t0, t1)), glm::dot(t0, t1))) * 180.0 /
-                  3.14159265358979);
+        if (in) turns.skin_turn = std::max(turns.skin_turn, double(degrees_between(t0, t1)));
         carried_before.push_back({before.back()[0], before.back()[0] + t0, before.back()[0] + t0,
                                   before.back()[0] + t0});
         carried_up.push_back(r * skin.normal);
@@ -411,30 +407,20 @@ Generator::Turns Generator::turns_since_last_frame(
       if (in) {
         const glm::vec3 from = patch_normal(n0, patches_[n]), to = patch_normal(n1, patches_[n]);
         const glm::vec3 expected = carried(skin.normal, from, to);
-        const float skin_turn =
-            std::atan2(glm::length(glm::cross(expected, now_up[n])), glm::dot(expected, now_up[n]));
-        if (skin_turn * 180.0f / 3.14159265358979f > groom_.solvers.max_turn) {
+        if (degrees_between(expected, now_up[n]) > groom_.solvers.max_turn) {
           ++turns.creased;
           const glm::vec3 t0 = carried(bezier_unit_tangent(before[n], 0.0f), from, to);
           const glm::vec3 t1 = bezier_unit_tangent(now[n], 0.0f);
-          turns.crease = std::max(
-              turns.crease,
-              double(std::atan2(glm::length(glm::cross(t0, t1)), glm::dot(t0, t1))) * 180.0 / 3.14159265358979);
+          turns.crease = std::max(turns.crease, double(degrees_between(t0, t1)));
           // The whole feather: its chord, root to tip.
           const glm::vec3 c0 = carried(before[n][3] - before[n][0], from, to);
           const glm::vec3 c1 = now[n][3] - now[n][0];
           const float lc = glm::length(c0) * glm::length(c1);
           if (lc > 0.0f && std::isfinite(lc)) {
-            turns.crease_chord = std::max(
-                turns.crease_chord,
-                double(std::atan2(glm::length(glm::cross(c0, c1)), glm::dot(c0, c1))) * 180.0 /
-                    3.14159265358979);
+            turns.crease_chord = std::max(turns.crease_chord, double(degrees_between(c0, c1)));
             // And in the world, the skin's own turn left in.
-            const glm::vec3 w0 = before[n][3] - before[n][0];
             turns.crease_chord_world = std::max(
-                turns.crease_chord_world,
-                double(std::atan2(glm::length(glm::cross(w0, c1)), glm::dot(w0, c1))) * 180.0 /
-                    3.14159265358979);
+                turns.crease_chord_world, double(degrees_between(before[n][3] - before[n][0], c1)));
           }
         }
       }
@@ -448,7 +434,12 @@ Generator::Turns Generator::turns_since_last_frame(
       if (inside[i]) v[out++] = v[i];
     v.resize(out);
   };
-  keep(before), keep(before_up), keep(now), keep(now_up), keep(carried_before), keep(carried_up);
+  keep(before);
+  keep(before_up);
+  keep(now);
+  keep(now_up);
+  keep(carried_before);
+  keep(carried_up);
   turns.turn = max_turn_degrees_between(before, now);
   turns.twist = max_twist_degrees_between(before, before_up, now, now_up);
   turns.skin_twist = max_twist_degrees_between(carried_before, carried_up, now, now_up);

@@ -640,6 +640,14 @@ TEST(CoherentTangent, StopsAFlick) {
   EXPECT_LT(glm::length(t - glm::vec3(1, 0, 0)), 1e-5f);
 }
 
+TEST(DegreesBetween, AnyLengthsSmallAndLargeAngles) {
+  EXPECT_FLOAT_EQ(degrees_between({1, 0, 0}, {0, 3, 0}), 90.0f);
+  EXPECT_FLOAT_EQ(degrees_between({2, 0, 0}, {-0.5f, 0, 0}), 180.0f);
+  EXPECT_FLOAT_EQ(degrees_between({1, 1, 0}, {5, 5, 0}), 0.0f);
+  EXPECT_NEAR(degrees_between({1, 0, 0}, {1, 1e-4f, 0}), 1e-4 * 180.0 / 3.14159265358979, 1e-7);
+  EXPECT_EQ(degrees_between({0, 0, 0}, {1, 0, 0}), 0.0f);
+}
+
 TEST(MaxTwistDegreesBetween, HandCases) {
   const glm::vec3 o(0.0f);
   const Cubic3 x = {o, {1, 0, 0}, {2, 0, 0}, {3, 0, 0}};

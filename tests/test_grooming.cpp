@@ -206,6 +206,12 @@ Patch mapped_grid(const glm::mat3& m) {
   return g;
 }
 
+/// The angle of a rotation, in degrees, from its trace.
+float rotation_degrees(const glm::mat3& r) {
+  const float c = 0.5f * (r[0][0] + r[1][1] + r[2][2] - 1.0f);
+  return std::acos(std::min(1.0f, std::max(-1.0f, c))) * 180.0f / kPi;
+}
+
 float max_difference(const glm::mat3& a, const glm::mat3& b) {
   float d = 0.0f;
   for (int c = 0; c < 3; ++c)

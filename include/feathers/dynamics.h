@@ -187,6 +187,11 @@ class RachisDynamics {
 glm::vec3 coherent_tangent(const glm::vec3& previous_tangent, const glm::vec3& tangent,
                            const glm::vec3& normal, float max_turn_degrees);
 
+/// The angle between two vectors of any length, in degrees (0 .. 180): the
+/// atan2 of the length of their cross product and their dot, accurate for
+/// small and large angles alike. 0 when either is zero.
+float degrees_between(const glm::vec3& a, const glm::vec3& b);
+
 /// The largest angle, in degrees, between the root directions (unit tangents
 /// at t = 0) of a[i] and b[i] over all i: how far any rachis root turned
 /// between two frames. 0 for empty lists; std::invalid_argument when the

@@ -74,9 +74,6 @@ glm::mat3 patch_rotation(const std::vector<glm::vec3>& from_points,
                          const std::vector<glm::vec3>& to_normals,
                          const std::vector<std::uint32_t>& patch, float scale);
 
-/// The angle of a rotation, in degrees (0 .. 180).
-float rotation_degrees(const glm::mat3& rotation);
-
 /// `local` (the skin frame at the follicle now) with its tangent turned to
 /// follow the skin around the follicle rather than the UV frame under it:
 /// rest's tangent carried by `rotation` (patch_rotation from the rest shape)
