@@ -7,12 +7,7 @@
 set -u
 bin="$1/ribgen"
 src="$2"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fails=0
-check() {  # description, condition
-  if eval "$2"; then echo "ok: $1"; else echo "FAIL: $1"; fails=$((fails + 1)); fi
-}
+. "$(dirname "$0")/harness.sh"
 no_frames() {  # folder
   ! ls "$1" 2>/dev/null | grep -q '^tiny\.[0-9]*\.rib$'
 }
@@ -56,5 +51,4 @@ else
   check "the tiny groom saves state files" false
 fi
 
-[ $fails = 0 ] && echo "all passed" || echo "$fails failed"
-[ $fails = 0 ]
+finish

@@ -13,13 +13,9 @@ bin="$1"
 src="$2"
 groom="$src/examples/bird.groom.json"
 frames=1-8
-tmp=$(mktemp -d)
+. "$(dirname "$0")/harness.sh"
 pid=
 trap '[ -n "$pid" ] && kill -KILL "$pid" 2>/dev/null; rm -rf "$tmp"' EXIT
-fails=0
-check() {  # description, condition
-  if eval "$2"; then echo "ok: $1"; else echo "FAIL: $1"; fails=$((fails + 1)); fi
-}
 ribgen() {  # output folder
   "$bin/ribgen" "$groom" --frames "$frames" --out "$1" --threads 1 -q
 }
@@ -107,5 +103,4 @@ check "the rerun after a kill while simulating exits 0" "[ $rc = 0 ]"
 check "the rerun completes the range, identical to an uninterrupted run" \
       "final_names '$out' | cmp -s - '$tmp/ref.list' && diff -r -x '*.tmp.*' '$out' '$tmp/ref' >/dev/null"
 
-[ $fails = 0 ] && echo "all passed" || echo "$fails failed"
-[ $fails = 0 ]
+finish

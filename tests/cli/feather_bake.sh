@@ -5,12 +5,7 @@
 set -u
 bin="$1/feather-bake"
 src="$2"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fails=0
-check() {  # description, condition
-  if eval "$2"; then echo "ok: $1"; else echo "FAIL: $1"; fails=$((fails + 1)); fi
-}
+. "$(dirname "$0")/harness.sh"
 
 "$bin" --help >"$tmp/help" 2>&1; rc=$?
 check "--help exits 0" "[ $rc = 0 ]"
@@ -55,5 +50,4 @@ printf 'ReadArchive "self.rib"\n' >"$tmp/self.rib"
 "$bin" "$tmp/self.rib" -o "$tmp/out6.rib" >"$tmp/err" 2>&1; rc=$?
 check "an archive including itself fails" "[ $rc != 0 ] && grep -q 'include itself' '$tmp/err' && [ ! -e '$tmp/out6.rib' ]"
 
-[ $fails = 0 ] && echo "all passed" || echo "$fails failed"
-exit $((fails > 0))
+finish

@@ -5,12 +5,7 @@
 # usage: feather_pattern.sh BIN_DIR
 set -u
 bin="$1/feather-pattern"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fails=0
-check() {  # description, condition
-  if eval "$2"; then echo "ok: $1"; else echo "FAIL: $1"; fails=$((fails + 1)); fi
-}
+. "$(dirname "$0")/harness.sh"
 
 "$bin" --help >"$tmp/help" 2>&1; rc=$?
 check "--help exits 0 and documents --cells and --seed" "[ $rc = 0 ] && grep -q -- --cells '$tmp/help' && grep -q -- --seed '$tmp/help'"
@@ -60,5 +55,4 @@ check "a per-type array of the wrong length names the key" "[ $rc != 0 ] && grep
 check "an unwritable output fails and names it" "[ $rc != 0 ] && grep -q 'no/such/dir/m.exr' '$tmp/err'"
 check "no temporary file is left behind" "! ls '$tmp' | grep -q tmp"
 
-[ $fails = 0 ] && echo "all passed" || echo "$fails failed"
-exit $((fails > 0))
+finish

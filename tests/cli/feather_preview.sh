@@ -6,12 +6,7 @@
 set -u
 bin="$1/feather-preview"
 src="$2"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fails=0
-check() {  # description, condition
-  if eval "$2"; then echo "ok: $1"; else echo "FAIL: $1"; fails=$((fails + 1)); fi
-}
+. "$(dirname "$0")/harness.sh"
 
 "$bin" --help >"$tmp/help" 2>&1; rc=$?
 check "--help exits 0" "[ $rc = 0 ]"
@@ -56,5 +51,4 @@ check "an unwritable output fails and names it" "[ $rc != 0 ] && grep -q 'no/suc
 "$bin" "$src/examples/scene.rib" -o "$tmp/out6.exr" --png "$tmp/no/such/dir/out.png" --resolution 16x12 >"$tmp/err" 2>&1; rc=$?
 check "an unwritable PNG fails and names it" "[ $rc != 0 ] && grep -q 'no/such/dir/out.png' '$tmp/err'"
 
-[ $fails = 0 ] && echo "all passed" || echo "$fails failed"
-exit $((fails > 0))
+finish

@@ -7,12 +7,7 @@ set -u
 bin="$1/ribgen"
 src="$2"
 tiny="$src/tests/data/tiny/tiny.groom.json"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fails=0
-check() {  # description, condition
-  if eval "$2"; then echo "ok: $1"; else echo "FAIL: $1"; fails=$((fails + 1)); fi
-}
+. "$(dirname "$0")/harness.sh"
 
 "$bin" --help >"$tmp/help" 2>&1; rc=$?
 check "--help exits 0 and documents --frames" "[ $rc = 0 ] && grep -q -- --frames '$tmp/help'"
@@ -118,5 +113,4 @@ cp "$src"/tests/data/tiny/skin.000[12].obj "$tmp/"
 "$bin" "$tmp/bad_shadows.json" --out "$tmp/x" >"$tmp/err" 2>&1; rc=$?
 check "a bad shadows.resolution fails and names the key" "[ $rc != 0 ] && grep -q 'shadows.resolution' '$tmp/err'"
 
-[ $fails = 0 ] && echo "all passed" || echo "$fails failed"
-exit $((fails > 0))
+finish
