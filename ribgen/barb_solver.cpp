@@ -25,8 +25,9 @@ float target_distance(float offset, const glm::vec3& p) {
 }
 
 // Pushes p out to `offset`, starting from its closest hit h and whether it
-// is inside; returns whether it is inside the skin at the end.
-bool push_out(glm::vec3& p, const SkinQuery& skin, float offset, ClosestHit h, bool in) {
+// is inside (h is left at the last hit); returns whether it is inside the
+// skin at the end.
+bool push_out(glm::vec3& p, const SkinQuery& skin, float offset, ClosestHit& h, bool in) {
   for (int iter = 0; iter < kMaxIterations; ++iter) {
     const float sd = in ? -h.distance : h.distance;
     if (sd >= offset) break;
@@ -38,7 +39,7 @@ bool push_out(glm::vec3& p, const SkinQuery& skin, float offset, ClosestHit h, b
       cosine = std::clamp(glm::dot(h.normal, g), 0.25f, 1.0f);
     }
     p += ((target_distance(offset, p) - sd) / cosine) * h.normal;
-    h = skin.closest(p, in);
+    h = skin.closest(p, in, h.triangle);
   }
   return in;
 }
@@ -54,10 +55,15 @@ BarbSolverStats solve_barbs(Feather& f, const SkinQuery& skin, float offset) {
   if (!std::isfinite(offset)) throw std::invalid_argument("solve_barbs: a non-finite offset");
   BarbSolverStats stats;
   for (FeatherPose& pose : f.poses) {
+    // Each query starts from the triangle closest to the last point: the
+    // same answers, found faster.
+    int hint = -1;
     for (int i = 1; i < 4; ++i) {
       check_finite(pose.rachis[std::size_t(i)]);
       ++stats.rachis_cvs;
-      if (skin.inside(pose.rachis[std::size_t(i)])) ++stats.rachis_inside;
+      bool in = false;
+      hint = skin.closest(pose.rachis[std::size_t(i)], in, hint).triangle;
+      if (in) ++stats.rachis_inside;
     }
     for (int side = 0; side < 2; ++side) {
       for (int k = 0; k < barb_count(f, side); ++k) {
@@ -70,13 +76,14 @@ BarbSolverStats solve_barbs(Feather& f, const SkinQuery& skin, float offset) {
           ++stats.cvs;
           glm::vec3 p = original;
           bool in = false;
-          ClosestHit h = skin.closest(p, in);
+          ClosestHit h = skin.closest(p, in, hint);
           if (in) ++stats.inside_before;
           if (carrying) {
             p += carry;
-            h = skin.closest(p, in);
+            h = skin.closest(p, in, h.triangle);
           }
           in = push_out(p, skin, offset, h, in);
+          hint = h.triangle;
           if (in) ++stats.inside_after;
           if (p != original) {
             ++stats.moved;

@@ -153,7 +153,7 @@ struct SkinQuery::Impl {
     double d2 = std::numeric_limits<double>::infinity();
     int triangle = -1;
   };
-  Result query(const glm::vec3& p) const;
+  Result query(const glm::vec3& p, int hint = -1) const;
   ClosestHit hit(const glm::vec3& p, const Result& r) const;
   bool is_inside(const glm::vec3& p, const Result& r, const ClosestHit& h) const;
 };
@@ -290,7 +290,7 @@ void SkinQuery::Impl::build_bvh() {
   check(device, "rtcCommitScene");
 }
 
-SkinQuery::Impl::Result SkinQuery::Impl::query(const glm::vec3& p) const {
+SkinQuery::Impl::Result SkinQuery::Impl::query(const glm::vec3& p, int hint) const {
   if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
     throw std::invalid_argument("SkinQuery: a non-finite query point");
   struct QueryState {
@@ -313,6 +313,17 @@ SkinQuery::Impl::Result SkinQuery::Impl::query(const glm::vec3& p) const {
   q.z = p.z;
   q.time = 0.0f;
   q.radius = std::numeric_limits<float>::infinity();
+  // A hint starts the search at its triangle's distance (with the same
+  // slack), so that only the triangles at most that far are looked at: the
+  // answer is the same, the (distance, index) least of them all.
+  if (hint >= 0 && std::size_t(hint) < indices.size() / 3) {
+    r.c = closest_on_triangle(state.p, vertex(hint, 0), vertex(hint, 1), vertex(hint, 2));
+    const glm::dvec3 d = state.p - r.c.point;
+    r.d2 = glm::dot(d, d);
+    r.triangle = hint;
+    const double radius = std::sqrt(r.d2) * (1.0 + 1e-6) + state.slack;
+    q.radius = std::nextafter(float(radius), std::numeric_limits<float>::infinity());
+  }
   RTCPointQueryContext context;
   rtcInitPointQueryContext(&context);
   auto callback = [](RTCPointQueryFunctionArguments* args) -> bool {
@@ -400,8 +411,8 @@ void SkinQuery::refit(const std::vector<glm::vec3>& points,
 
 ClosestHit SkinQuery::closest(const glm::vec3& p) const { return impl_->hit(p, impl_->query(p)); }
 
-ClosestHit SkinQuery::closest(const glm::vec3& p, bool& is_inside) const {
-  const Impl::Result r = impl_->query(p);
+ClosestHit SkinQuery::closest(const glm::vec3& p, bool& is_inside, int hint) const {
+  const Impl::Result r = impl_->query(p, hint);
   const ClosestHit h = impl_->hit(p, r);
   is_inside = impl_->is_inside(p, r, h);
   return h;

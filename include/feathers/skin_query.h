@@ -76,8 +76,10 @@ class SkinQuery {
   /// Distance to the skin, negative inside (see inside()).
   float signed_distance(const glm::vec3& p) const;
 
-  /// closest() and inside() of one query.
-  ClosestHit closest(const glm::vec3& p, bool& is_inside) const;
+  /// closest() and inside() of one query. `hint`, when a triangle index
+  /// (-1: none), is a triangle near p, such as the last query's nearby: the
+  /// answer is the same, found faster the closer the hint is.
+  ClosestHit closest(const glm::vec3& p, bool& is_inside, int hint = -1) const;
 
   /// Whether every edge has exactly two faces of opposite orientation (then
   /// inside() uses pseudonormals everywhere).
