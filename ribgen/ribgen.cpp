@@ -28,7 +28,7 @@
 #include <thread>
 #include <tuple>
 #include <chrono>
-#include <cstring>
+#include <limits>
 #include <climits>
 #include <cstdio>
 #include <cstdlib>
@@ -603,12 +603,19 @@ FrameStats Generator::write_frame(int frame) const {
     InterpenetrationOptions io = default_options(all);
     if (solvers.interpenetration_gap > 0.0f) io.gap = solvers.interpenetration_gap;
     io.iterations = solvers.interpenetration_iterations;
+    // The barb solver after every round's moves: the skin has the last word
+    // on every feather interpenetration turned (the CVs of its first sample
+    // left inside, counted at its last call).
+    constexpr std::size_t kUncounted = std::numeric_limits<std::size_t>::max();
+    std::vector<std::size_t> inside_last(all.size(), kUncounted);
     if (solvers.barbs)
       io.constrain = [&](Feather& f, std::size_t k) {
         Feather one = f;
         one.poses = {f.poses[k]};
-        solve_barbs(one, skins[k], solvers.skin_offset * bezier_arc_length(f.poses[0].rachis));
+        const BarbSolverStats bs =
+            solve_barbs(one, skins[k], solvers.skin_offset * bezier_arc_length(f.poses[0].rachis));
         f.poses[k] = one.poses[0];
+        if (k == 0) inside_last[std::size_t(&f - all.data())] = bs.inside_after;
       };
     lap(clock);
     if (options_.measure) {
@@ -622,15 +629,11 @@ FrameStats Generator::write_frame(int frame) const {
       std::size_t i = 0;
       for (auto& system_feathers : feathers)
         for (Feather& f : system_feathers) {
-          Feather& solved = all[i++];
-          const bool turned =
-              solved.poses.size() != f.poses.size() ||
-              std::memcmp(solved.poses.data(), f.poses.data(), f.poses.size() * sizeof(FeatherPose)) != 0;
-          if (turned && solvers.barbs) {
-            st.cvs_inside_skin_after += solve_skin(solved).second;
-            st.cvs_inside_skin_after -= inside_after[i - 1];
+          if (inside_last[i] != kUncounted) {
+            st.cvs_inside_skin_after += inside_last[i];
+            st.cvs_inside_skin_after -= inside_after[i];
           }
-          f = std::move(solved);
+          f = std::move(all[i++]);
         }
       st.seconds_interpenetration = lap(clock);
     }
