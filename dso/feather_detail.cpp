@@ -10,6 +10,7 @@
 #include "feathers/expand.h"
 #include "feathers/pattern.h"
 #include "feathers/payload.h"
+#include "feathers/scratch.h"
 #include "feathers/shading.h"
 
 #include <cstdio>
@@ -184,21 +185,15 @@ FEATHER_DETAIL_EXPORT RtVoid Subdivide(RtPointer blind, RtFloat detail) {
     // are released, so a thread never holds more than that between calls. A
     // Subdivide entered again on the same thread (a host that subdivides
     // from inside RiCurves) uses arrays of its own.
-    thread_local Expansion scratch;
-    thread_local bool scratch_in_use = false;
-    Expansion own;
-    const bool reuse = !scratch_in_use;
-    Expansion& ex = reuse ? scratch : own;
-    struct Release {
+    ScratchLease<Expansion> lease;
+    Expansion& ex = lease.get();
+    struct Trim {
       Expansion& ex;
-      bool reuse;
-      ~Release() {
-        if (!reuse) return;
-        if (bytes(ex) > kKeepBytes) ex = Expansion{};
-        scratch_in_use = false;
+      bool kept;
+      ~Trim() {
+        if (kept && bytes(ex) > kKeepBytes) ex = Expansion{};
       }
-    } release{ex, reuse};
-    scratch_in_use = true;
+    } trim{ex, lease.kept()};
     ExpandOptions options;
     if (data.colored) {
       options.barb_segments = 4;

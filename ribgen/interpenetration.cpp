@@ -1,15 +1,20 @@
 #include "feathers/interpenetration.h"
 
 #include "feathers/expand.h"
+#include "feathers/scratch.h"
 
 #include "embree_support.h"
 
+#include <glm/common.hpp>
+#include <glm/vec2.hpp>
 #include <glm/geometric.hpp>
+#include <glm/vector_relational.hpp>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <numeric>
 #include <utility>
 
@@ -43,91 +48,40 @@ RTCRayHit segment(const glm::vec3& origin, const glm::vec3& dir, float tfar, uns
   return rh;
 }
 
-/// The grids of one feather in a Sheets scene: grids [first_grid,
-/// first_grid + grid_count) of the caller's array, over vertices
-/// [first_vertex, first_vertex + vertex_count) (each grid's startVertexID is
-/// local to them).
-struct SheetGroup {
-  std::uint32_t first_vertex = 0, vertex_count = 0, first_grid = 0, grid_count = 0;
-};
-
-/// An Embree scene of grid meshes over caller-owned vertex and grid arrays:
-/// a scene per group, holding its grid mesh, instanced once (instance ID =
-/// group index) in the top scene. refit() rebuilds the groups whose vertices
-/// moved and the top level over them. A grid of w x h vertices is
-/// (w - 1) x (h - 1) quads; a hit's u runs 0..1 across its width and v 0..1
-/// across its height. Every potential hit goes to the filter, with the
-/// context the caller passes.
+/// An Embree scene of one grid mesh over caller-owned vertex and grid arrays.
+/// A grid of w x h vertices is (w - 1) x (h - 1) quads. Every potential hit
+/// goes to the filter, with the context the caller passes.
 class Sheets {
  public:
   Sheets(const std::vector<glm::vec3>& vertices, const std::vector<RTCGrid>& grids,
-         const std::vector<SheetGroup>& groups, RTCFilterFunctionN filter) {
+         RTCFilterFunctionN filter) {
     RTCDevice device = embree::device();
     embree::clear_error();
     scene_ = rtcNewScene(device);
     check(device, "rtcNewScene");
-    rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_DYNAMIC);
     rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_LOW);
-    parts_.assign(groups.size(), Part{});
-    static const float identity[12] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
-    for (std::size_t g = 0; g < groups.size(); ++g) {
-      const SheetGroup& sg = groups[g];
-      if (sg.grid_count == 0) continue;
-      Part& part = parts_[g];
-      part.scene = rtcNewScene(device);
-      check(device, "rtcNewScene");
-      part.mesh = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_GRID);
-      check(device, "rtcNewGeometry");
-      // Embree reads 16 bytes per vertex: the caller's array holds one more
-      // than its last group uses.
-      rtcSetSharedGeometryBuffer(part.mesh, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                 vertices.data(), std::size_t(sg.first_vertex) * sizeof(glm::vec3),
-                                 sizeof(glm::vec3), sg.vertex_count);
-      rtcSetSharedGeometryBuffer(part.mesh, RTC_BUFFER_TYPE_GRID, 0, RTC_FORMAT_GRID, grids.data(),
-                                 std::size_t(sg.first_grid) * sizeof(RTCGrid), sizeof(RTCGrid),
-                                 sg.grid_count);
-      check(device, "rtcSetSharedGeometryBuffer");
-      rtcSetGeometryIntersectFilterFunction(part.mesh, filter);
-      rtcCommitGeometry(part.mesh);
-      rtcAttachGeometryByID(part.scene, part.mesh, 0);
-      rtcCommitScene(part.scene);
-      check(device, "rtcCommitScene");
-      part.instance = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
-      check(device, "rtcNewGeometry");
-      rtcSetGeometryInstancedScene(part.instance, part.scene);
-      rtcSetGeometryTransform(part.instance, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, identity);
-      rtcCommitGeometry(part.instance);
-      rtcAttachGeometryByID(scene_, part.instance, unsigned(g));
-      check(device, "rtcAttachGeometry");
-    }
+    RTCGeometry mesh = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_GRID);
+    check(device, "rtcNewGeometry");
+    // Embree reads 16 bytes per vertex: the caller's array holds one more
+    // than the grids use.
+    rtcSetSharedGeometryBuffer(mesh, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, vertices.data(),
+                               0, sizeof(glm::vec3), vertices.size() - 1);
+    rtcSetSharedGeometryBuffer(mesh, RTC_BUFFER_TYPE_GRID, 0, RTC_FORMAT_GRID, grids.data(), 0,
+                               sizeof(RTCGrid), grids.size());
+    check(device, "rtcSetSharedGeometryBuffer");
+    rtcSetGeometryIntersectFilterFunction(mesh, filter);
+    rtcCommitGeometry(mesh);
+    rtcAttachGeometryByID(scene_, mesh, 0);
+    rtcReleaseGeometry(mesh);
+    check(device, "rtcAttachGeometry");
     rtcCommitScene(scene_);
     check(device, "rtcCommitScene");
   }
   ~Sheets() {
-    for (Part& p : parts_) {
-      if (p.instance) rtcReleaseGeometry(p.instance);
-      if (p.mesh) rtcReleaseGeometry(p.mesh);
-      if (p.scene) rtcReleaseScene(p.scene);
-    }
     if (scene_) rtcReleaseScene(scene_);
   }
   Sheets(const Sheets&) = delete;
   Sheets& operator=(const Sheets&) = delete;
-
-  /// The vertices of the groups flagged in `moved` changed (same counts).
-  void refit(const std::vector<std::uint8_t>& moved) {
-    RTCDevice device = embree::device();
-    for (std::size_t g = 0; g < parts_.size(); ++g) {
-      Part& p = parts_[g];
-      if (!moved[g] || !p.mesh) continue;
-      rtcUpdateGeometryBuffer(p.mesh, RTC_BUFFER_TYPE_VERTEX, 0);
-      rtcCommitGeometry(p.mesh);
-      rtcCommitScene(p.scene);
-      rtcCommitGeometry(p.instance);
-    }
-    rtcCommitScene(scene_);
-    check(device, "rtcCommitScene");
-  }
 
   /// Offers every quad the segment crosses to the filter through `context`
   /// (which it must accept, never keep: the ray finds nothing).
@@ -136,20 +90,9 @@ class Sheets {
     RTCRayHit rh = segment(origin, dir, tfar, 0);
     rtcIntersect1(scene_, &context, &rh);
   }
-  /// cast() for every ray of a stream, in one call (packets of coherent rays
-  /// when the context says so).
-  void cast(RTCIntersectContext& context, std::vector<RTCRayHit>& rays) const {
-    if (rays.empty()) return;
-    rtcIntersect1M(scene_, &context, rays.data(), unsigned(rays.size()), sizeof(RTCRayHit));
-  }
 
  private:
-  struct Part {
-    RTCScene scene = nullptr;
-    RTCGeometry mesh = nullptr, instance = nullptr;
-  };
   RTCScene scene_ = nullptr;
-  std::vector<Part> parts_;
 };
 
 glm::vec3 chord_direction(const FeatherPose& p) {
@@ -178,7 +121,10 @@ constexpr float kThirds[4] = {0.0f, 1.0f / 3.0f, 2.0f / 3.0f, 1.0f};
 constexpr int kSteps = 8;
 constexpr int kPoints = kSteps + 1;
 
-struct Solver;
+/// A probe line meets a sheet only where it is within about 78 degrees of
+/// the sheet's skin normal (either way): more oblique, the sheet is too
+/// near edge-on to be taken as a height field along it.
+constexpr float kMinCos = 0.2f;
 
 /// A probe: its side, row and step j, or side -1 on the rachis (j = 1..3
 /// at t = j / 3); whether it found a vane too close.
@@ -189,20 +135,47 @@ struct Probe {
   bool close;
 };
 
-/// The probes of one feather, cast as one stream (the ray's id is its
-/// probe's index).
-struct ProbeContext {
-  RTCIntersectContext base;  // first: Embree hands back a pointer to it
-  Solver* solver;
-  std::uint32_t feather;  // the probes' (sorted index)
-  glm::vec3 normal;       // the feather's skin normal
-  float reach;            // each segment runs from p - reach n to p + reach n
-  std::vector<Probe> probes;
-  std::vector<RTCRayHit> rays;
+/// A feather's sheets as seen from its skin: its frame (origin at the root,
+/// z the skin normal, x the chord across the skin), its vertices in that
+/// frame, and a raster over (x, y) whose cells hold the quad over their
+/// centre (quad index + 1; 0 where there is none).
+struct Layer {
+  glm::vec3 origin{0.0f}, ex{0.0f}, ey{0.0f}, ez{0.0f};
+  float x0 = 0.0f, y0 = 0.0f, inv_cell = 0.0f;
+  int w = 0, h = 0;
+  float xmin = 0.0f, xmax = 0.0f, ymin = 0.0f, ymax = 0.0f, hmin = 0.0f, hmax = 0.0f;
+  glm::vec3 lo{0.0f}, hi{0.0f};  // world box of the vertices
+  std::uint32_t first_cell = 0, cell_budget = 0, quads = 0, first_quad = 0;
+};
+
+/// Where a probe line meets a sheet: its side, rachis and barb parameters,
+/// and its height along the line from the probe.
+struct Meet {
+  int side;
+  float t, u, h;
+};
+
+/// The plane h = h0 + gx x + gy y of a sheet's quad in its feather's frame
+/// (through the quad's centroid, across its diagonals).
+struct Plane {
+  float h0 = 0.0f, gx = 0.0f, gy = 0.0f;
+};
+
+/// The solver's large arrays, kept per thread from one call to the next so
+/// that a frame after the first reuses the memory of the last.
+struct Buffers {
+  std::vector<glm::vec3> local;       // kPoints per row, in their feather's Layer frame
+  std::vector<glm::vec3> world;       // place_vertices()'s scratch: one feather's, in the world
+  std::vector<std::uint16_t> cells;   // the layers' rasters
+  std::vector<Plane> planes;          // per quad of each layer (first_quad + q)
+  std::vector<std::uint16_t> dilated; // build_sheet()'s scratch
 };
 
 struct Solver {
-  std::vector<Feather>* feathers;
+  explicit Solver(Buffers& b) : buf(b) {}
+
+  Buffers& buf;
+  std::vector<Feather>* feathers = nullptr;
   std::vector<std::uint32_t> order;  // sorted index -> input index
   std::vector<std::uint64_t> ids;
   std::vector<glm::vec3> roots, dirs;
@@ -214,11 +187,8 @@ struct Solver {
   // The sample being solved.
   std::vector<std::uint8_t> present;  // whether feather i has the pose
   std::vector<glm::vec3> normals;     // skin normal of each feather at the pose
-  std::vector<glm::vec3> vertices;    // kPoints per row, + 1 for Embree
   std::vector<std::uint32_t> first_vertex;  // per feather and side: 2 * i + side
-  std::vector<RTCGrid> grids;               // per feather, a grid per side with 2+ rows
-  std::vector<SheetGroup> groups;           // per feather
-  std::vector<std::uint8_t> grid_side;      // per grid: its side
+  std::vector<Layer> layers;                // per feather
   // Turns asked per feather, side and control barb ((2i + side) * 8 + k), in
   // radians: up (toward the skin normal) and down.
   std::vector<float> up, down;
@@ -240,6 +210,8 @@ struct Solver {
 
   Feather& feather(std::uint32_t i) const { return (*feathers)[order[i]]; }
 
+  std::size_t rows(std::uint32_t i, int side) const { return row_t[i][std::size_t(side)].size(); }
+
   /// The control barbs k, k + 1 that bracket rachis parameter t on a side
   /// of feather i, and t's fraction w between them.
   std::pair<int, float> bracket(std::uint32_t i, int side, float t) const {
@@ -252,92 +224,324 @@ struct Solver {
     return {k, std::clamp(w, 0.0f, 1.0f)};
   }
 
-  /// The sheets' vertices of the current control barbs: each present
-  /// feather's sparse copy, with the control barbs of the pose, expanded as
-  /// feather_detail expands it, every barb sampled at kPoints.
+  /// Vertex and quad counts of each sheet (fixed over the pose's rounds):
+  /// kPoints per row; kSteps quads between neighbouring rows.
+  void build_topology() {
+    std::uint32_t nv = 0, nc = 0, nq = 0;
+    first_vertex.assign(2 * order.size(), 0);
+    layers.assign(2 * order.size(), Layer{});
+    for (std::uint32_t i = 0; i < order.size(); ++i) {
+      if (!present[i]) continue;
+      for (int s = 0; s < 2; ++s) {
+        const std::uint32_t sheet = 2 * i + std::uint32_t(s);
+        first_vertex[sheet] = nv;
+        const std::size_t n = rows(i, s);
+        nv += std::uint32_t(kPoints * n);
+        layers[sheet].first_cell = nc;
+        layers[sheet].quads = n >= 2 ? std::uint32_t(kSteps * (n - 1)) : 0u;
+        layers[sheet].cell_budget = layers[sheet].quads + 16;
+        layers[sheet].first_quad = nq;
+        nc += layers[sheet].cell_budget;
+        nq += layers[sheet].quads;
+      }
+    }
+    buf.local.assign(nv, glm::vec3(0.0f));
+    buf.cells.assign(nc, 0);
+    buf.planes.assign(nq, Plane{});
+  }
+
+  /// The sheets' vertices of the current control barbs, and their layers:
+  /// each feather flagged in `which`, its sparse copy with the control barbs
+  /// of the pose expanded as feather_detail expands it, every barb sampled
+  /// at kPoints.
   void place_vertices(const std::vector<std::uint8_t>& which) {
     for (std::uint32_t i = 0; i < order.size(); ++i) {
-      if (!which[i]) continue;
+      if (!which[i] || !present[i]) continue;
       Feather& f = sparse[i];
       f.poses.assign(1, feather(i).poses[pose]);
       FeatherSet set;
       set.feathers.assign(1, f);
       expand(set, control_bound(set), 1e38f, ex);
       const std::vector<float>& P = ex.barbs.P[0];
-      std::uint32_t v = first_vertex[2 * i];
-      const int curves = int(row_t[i][0].size() + row_t[i][1].size());
+      const int curves = int(rows(i, 0) + rows(i, 1));
+      buf.world.assign(std::size_t(curves) * kPoints, glm::vec3(0.0f));
+      std::size_t v = 0;
       for (int c = 0; c < curves && c < ex.barbs.curves; ++c) {
         Cubic3 cubic;
         for (std::size_t j = 0; j < 4; ++j) {
           const std::size_t o = std::size_t(c) * 12u + j * 3u;
           cubic[j] = glm::vec3(P[o], P[o + 1], P[o + 2]);
         }
-        for (int m = 0; m < kPoints; ++m) vertices[v++] = bezier_eval(cubic, float(m) / float(kSteps));
+        for (int m = 0; m < kPoints; ++m) buf.world[v++] = bezier_eval(cubic, float(m) / float(kSteps));
       }
+      build_layers(i);
     }
   }
 
-  /// Topology of the sheets of the pose (fixed over its rounds): a group
-  /// per feather, a grid per side of kPoints x rows vertices.
-  void build_topology() {
-    std::uint32_t nv = 0;
-    first_vertex.assign(2 * order.size(), 0);
-    groups.assign(order.size(), SheetGroup{});
-    grids.clear();
-    grid_side.clear();
-    for (std::uint32_t i = 0; i < order.size(); ++i) {
-      if (!present[i]) continue;
-      SheetGroup& g = groups[i];
-      g.first_vertex = nv;
-      g.first_grid = std::uint32_t(grids.size());
-      for (int s = 0; s < 2; ++s) {
-        first_vertex[2 * i + std::uint32_t(s)] = nv;
-        const std::size_t n = row_t[i][std::size_t(s)].size();
-        if (n >= 2) {
-          RTCGrid grid;
-          grid.startVertexID = nv - g.first_vertex;
-          grid.stride = kPoints;
-          grid.width = kPoints;
-          grid.height = static_cast<unsigned short>(n);
-          grids.push_back(grid);
-          grid_side.push_back(std::uint8_t(s));
+  /// Feather i's frame (origin at its root, z its skin normal, x its chord
+  /// across the skin), and each of its sheets in it: build_sheet().
+  void build_layers(std::uint32_t i) {
+    const FeatherPose& p = feather(i).poses[pose];
+    const glm::vec3 ez = normals[i];
+    glm::vec3 x = (p.rachis[3] - p.rachis[0]) - ez * glm::dot(p.rachis[3] - p.rachis[0], ez);
+    if (!(glm::dot(x, x) > 1e-20f)) {
+      x = std::abs(ez.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0);
+      x -= ez * glm::dot(x, ez);
+    }
+    for (int side = 0; side < 2; ++side) {
+      Layer& L = layers[2 * i + std::uint32_t(side)];
+      L.origin = p.rachis[0];
+      L.ez = ez;
+      L.ex = glm::normalize(x);
+      L.ey = glm::cross(L.ez, L.ex);
+      build_sheet(2 * i + std::uint32_t(side));
+    }
+  }
+
+  /// A sheet's vertices in its frame, its boxes, and its raster: about a
+  /// cell per quad over the box of its vertices, each cell naming the first
+  /// quad (in order) that covers its centre; a quad that covers no centre
+  /// names the cell of its own centre when that is free.
+  void build_sheet(std::uint32_t sheet) {
+    Layer& L = layers[sheet];
+    const std::uint32_t v0 = first_vertex[sheet];
+    const std::uint32_t v1 = v0 + std::uint32_t(kPoints * rows(sheet / 2, int(sheet % 2)));
+    L.lo = glm::vec3(std::numeric_limits<float>::max());
+    L.hi = -L.lo;
+    L.xmin = L.ymin = L.hmin = std::numeric_limits<float>::max();
+    L.xmax = L.ymax = L.hmax = -std::numeric_limits<float>::max();
+    const std::uint32_t base = first_vertex[sheet & ~1u];  // world[] starts at the left side's
+    for (std::uint32_t v = v0; v < v1; ++v) {
+      const glm::vec3& wv = buf.world[v - base];
+      const glm::vec3 d = wv - L.origin;
+      const glm::vec3 q(glm::dot(d, L.ex), glm::dot(d, L.ey), glm::dot(d, L.ez));
+      buf.local[v] = q;
+      L.lo = glm::min(L.lo, wv);
+      L.hi = glm::max(L.hi, wv);
+      L.xmin = std::min(L.xmin, q.x);
+      L.xmax = std::max(L.xmax, q.x);
+      L.ymin = std::min(L.ymin, q.y);
+      L.ymax = std::max(L.ymax, q.y);
+      L.hmin = std::min(L.hmin, q.z);
+      L.hmax = std::max(L.hmax, q.z);
+    }
+    L.w = L.h = 0;
+    const std::uint32_t quads = L.quads;
+    const float W = L.xmax - L.xmin, H = L.ymax - L.ymin;
+    if (quads == 0 || !(W > 0.0f) || !(H > 0.0f) || !std::isfinite(W * H)) return;
+    float cell = std::sqrt(W * H / float(quads));
+    int w = 0, h = 0;
+    for (;;) {
+      w = std::max(1, int(std::ceil(W / cell)));
+      h = std::max(1, int(std::ceil(H / cell)));
+      if (std::uint32_t(w) * std::uint32_t(h) <= L.cell_budget) break;
+      cell *= 1.05f;
+    }
+    L.w = w;
+    L.h = h;
+    L.x0 = L.xmin;
+    L.y0 = L.ymin;
+    L.inv_cell = 1.0f / cell;
+    std::uint16_t* raster = &buf.cells[L.first_cell];
+    std::fill(raster, raster + std::size_t(w) * std::size_t(h), std::uint16_t(0));
+    for (std::uint32_t q = 0; q < quads; ++q) {
+      const std::uint32_t a = v0 + (q / kSteps) * kPoints + q % kSteps;
+      const glm::vec2 c[4] = {glm::vec2(buf.local[a]), glm::vec2(buf.local[a + 1]),
+                              glm::vec2(buf.local[a + kPoints + 1]), glm::vec2(buf.local[a + kPoints])};
+      {
+        const glm::vec3 nn = glm::cross(buf.local[a + kPoints + 1] - buf.local[a],
+                                        buf.local[a + kPoints] - buf.local[a + 1]);
+        const glm::vec3 mid =
+            0.25f * (buf.local[a] + buf.local[a + 1] + buf.local[a + kPoints + 1] + buf.local[a + kPoints]);
+        Plane& pl = buf.planes[L.first_quad + q];
+        if (std::abs(nn.z) > 1e-30f) {
+          pl.gx = -nn.x / nn.z;
+          pl.gy = -nn.y / nn.z;
+        } else {
+          pl.gx = pl.gy = 0.0f;
         }
-        nv += std::uint32_t(kPoints * n);
+        pl.h0 = mid.z - pl.gx * mid.x - pl.gy * mid.y;
       }
-      g.vertex_count = nv - g.first_vertex;
-      g.grid_count = std::uint32_t(grids.size()) - g.first_grid;
+      const glm::vec2 lo = glm::min(glm::min(c[0], c[1]), glm::min(c[2], c[3]));
+      const glm::vec2 hi = glm::max(glm::max(c[0], c[1]), glm::max(c[2], c[3]));
+      // Cells whose centre x0 + (cx + 1/2) cell lies in [lo, hi].
+      const int cx0 = std::max(0, int(std::ceil((lo.x - L.x0) * L.inv_cell - 0.5f)));
+      const int cx1 = std::min(w - 1, int(std::floor((hi.x - L.x0) * L.inv_cell - 0.5f)));
+      const int cy0 = std::max(0, int(std::ceil((lo.y - L.y0) * L.inv_cell - 0.5f)));
+      const int cy1 = std::min(h - 1, int(std::floor((hi.y - L.y0) * L.inv_cell - 0.5f)));
+      bool any = false;
+      for (int cy = cy0; cy <= cy1; ++cy)
+        for (int cx = cx0; cx <= cx1; ++cx) {
+          const glm::vec2 at(L.x0 + (float(cx) + 0.5f) * cell, L.y0 + (float(cy) + 0.5f) * cell);
+          if (!in_triangle(at, c[0], c[1], c[2]) && !in_triangle(at, c[0], c[2], c[3])) continue;
+          any = true;
+          std::uint16_t& slot = raster[std::size_t(cy) * std::size_t(w) + std::size_t(cx)];
+          if (slot == 0) slot = std::uint16_t(q + 1);
+        }
+      if (!any) {
+        const glm::vec2 m = 0.25f * (c[0] + c[1] + c[2] + c[3]);
+        const int cx = std::clamp(int((m.x - L.x0) * L.inv_cell), 0, w - 1);
+        const int cy = std::clamp(int((m.y - L.y0) * L.inv_cell), 0, h - 1);
+        std::uint16_t& slot = raster[std::size_t(cy) * std::size_t(w) + std::size_t(cx)];
+        if (slot == 0) slot = std::uint16_t(q + 1);
+      }
     }
-    vertices.assign(std::size_t(nv) + 1, glm::vec3(0.0f));
+    // A point of the sheet can lie in a cell whose centre is off it (along
+    // its edges): every free cell beside a named one names that quad too
+    // (the first of left, right, below, above), and sheet_at() walks from
+    // it to the quad that holds the point.
+    buf.dilated.assign(raster, raster + std::size_t(w) * std::size_t(h));
+    for (int cy = 0; cy < h; ++cy)
+      for (int cx = 0; cx < w; ++cx) {
+        const std::size_t c = std::size_t(cy) * std::size_t(w) + std::size_t(cx);
+        if (raster[c] != 0) continue;
+        std::uint16_t q = 0;
+        if (cx > 0 && raster[c - 1] != 0) q = raster[c - 1];
+        else if (cx + 1 < w && raster[c + 1] != 0) q = raster[c + 1];
+        else if (cy > 0 && raster[c - std::size_t(w)] != 0) q = raster[c - std::size_t(w)];
+        else if (cy + 1 < h && raster[c + std::size_t(w)] != 0) q = raster[c + std::size_t(w)];
+        buf.dilated[c] = q;
+      }
+    std::copy(buf.dilated.begin(), buf.dilated.end(), raster);
   }
 
-  /// A crossing of probe context c's segment with grid `grid` of feather a
-  /// at grid coordinates (u along the barbs, v across the rows), at height h
-  /// above the probe along its normal.
-  void crossing(const ProbeContext& c, Probe& probe, std::uint32_t a, std::uint32_t grid, float u,
-                float v, float h) {
-    if (a >= groups.size() || grid >= groups[a].grid_count) return;
-    if (a == c.feather || ids[a] == ids[c.feather]) return;
-    const int side_a = grid_side[groups[a].first_grid + grid];
-    // Feathers facing apart (skin normals more than 90 degrees apart) grow
-    // from different sheets of the skin (the two faces of a wing): each
-    // belongs on its own side, and a vane above the probe, on its side, is
-    // wrong. Otherwise a sheet on top of the probe's feather below p + gap n
-    // is wrong, and so is a sheet under it above p - gap n.
-    const bool apart = glm::dot(normals[a], c.normal) < 0.0f;
-    const bool upward = apart || on_top(c.feather, a);
-    float depth;
-    if (upward) {
-      if (!(h >= -gap && h <= reach)) return;
-      depth = h + gap;
+  static float cross2(const glm::vec2& a, const glm::vec2& b) { return a.x * b.y - a.y * b.x; }
+
+  static bool in_triangle(const glm::vec2& p, const glm::vec2& a, const glm::vec2& b,
+                          const glm::vec2& c) {
+    const float d1 = cross2(b - a, p - a), d2 = cross2(c - b, p - b), d3 = cross2(a - c, p - c);
+    const bool neg = d1 < 0.0f || d2 < 0.0f || d3 < 0.0f;
+    const bool pos = d1 > 0.0f || d2 > 0.0f || d3 > 0.0f;
+    return !(neg && pos);
+  }
+
+  /// The quad of a sheet under the point (x, y) of its frame that its
+  /// raster names (-1 for none).
+  int quad_at(std::uint32_t sheet, float x, float y) const {
+    const Layer& L = layers[sheet];
+    const float fx = (x - L.x0) * L.inv_cell, fy = (y - L.y0) * L.inv_cell;
+    if (!(fx >= 0.0f && fy >= 0.0f && fx < float(L.w) && fy < float(L.h))) return -1;
+    return int(buf.cells[L.first_cell + std::uint32_t(fy) * std::uint32_t(L.w) + std::uint32_t(fx)]) - 1;
+  }
+
+  /// The rachis and barb parameters of the point (x, y) on quad q of a
+  /// sheet: barycentric on the quad's triangle it is least outside of, kept
+  /// within the quad.
+  void params_at(std::uint32_t sheet, int q, float x, float y, float& t, float& u) const {
+    const int side = int(sheet % 2);
+    const std::size_t row = std::size_t(q) / kSteps;
+    const int m = q % kSteps;
+    const std::uint32_t v0 = first_vertex[sheet] + std::uint32_t(row * kPoints) + std::uint32_t(m);
+    const glm::vec2 c[4] = {glm::vec2(buf.local[v0]), glm::vec2(buf.local[v0 + 1]),
+                            glm::vec2(buf.local[v0 + kPoints + 1]), glm::vec2(buf.local[v0 + kPoints])};
+    const glm::vec2 at(x, y);
+    // Barycentrics of `at` on triangle (a0, a1, a2); returns the least.
+    auto bary = [&](const glm::vec2& a0, const glm::vec2& a1, const glm::vec2& a2, float w[3]) {
+      const float area = cross2(a1 - a0, a2 - a0);
+      if (!(std::abs(area) > 0.0f)) {
+        w[0] = 1.0f;
+        w[1] = w[2] = 0.0f;
+        return -1e30f;
+      }
+      w[1] = cross2(at - a0, a2 - a0) / area;
+      w[2] = cross2(a1 - a0, at - a0) / area;
+      w[0] = 1.0f - w[1] - w[2];
+      return std::min(w[0], std::min(w[1], w[2]));
+    };
+    float wa[3], wb[3];
+    const float ma = bary(c[0], c[1], c[2], wa), mb = bary(c[0], c[2], c[3], wb);
+    // The fractions across the quad along the barbs (du) and the rows (dr),
+    // from corners 0 (0, 0), 1 (1, 0), 2 (1, 1), 3 (0, 1).
+    float du, dr;
+    if (ma >= mb) {
+      du = wa[1] + wa[2];
+      dr = wa[2];
     } else {
-      if (!(h <= gap && h >= -reach)) return;
-      depth = gap - h;
+      du = wb[1];
+      dr = wb[1] + wb[2];
     }
+    du = std::clamp(du, 0.0f, 1.0f);
+    dr = std::clamp(dr, 0.0f, 1.0f);
+    const std::vector<float>& ts = row_t[sheet / 2][std::size_t(side)];
+    u = (float(m) + du) / float(kSteps);
+    t = ts[row] + dr * (ts[row + 1] - ts[row]);
+  }
+
+  /// Whether a line through a point within `radius` of c, along n, can
+  /// meet a sheet at heights [lo, hi] along it from that point.
+  bool may_meet(std::uint32_t sheet, const glm::vec3& c, float radius, const glm::vec3& n, float lo,
+                float hi) const {
+    const Layer& L = layers[sheet];
+    if (L.w == 0) return false;
+    const glm::vec3 a = c + lo * n - L.origin, b = c + hi * n - L.origin;
+    const float ax = glm::dot(a, L.ex), ay = glm::dot(a, L.ey), az = glm::dot(a, L.ez);
+    const float bx = glm::dot(b, L.ex), by = glm::dot(b, L.ey), bz = glm::dot(b, L.ez);
+    return !(std::max(ax, bx) + radius < L.xmin || std::min(ax, bx) - radius > L.xmax ||
+             std::max(ay, by) + radius < L.ymin || std::min(ay, by) - radius > L.ymax ||
+             std::max(az, bz) + radius < L.hmin || std::min(az, bz) - radius > L.hmax);
+  }
+
+  /// Where the line p + h n meets a sheet at h in [lo, hi] (h along the
+  /// line from p): on the plane of the quad under p in the sheet's frame,
+  /// then again on the quad under that meeting, until the quad stays the
+  /// same (at most 4 steps). False where it does not, or meets it too
+  /// obliquely. On success, (x, y) is the meeting in the sheet's frame.
+  bool meet(std::uint32_t sheet, const glm::vec3& p, const glm::vec3& n, float lo, float hi,
+            float& h, int& quad, float& mx, float& my) const {
+    const Layer& L = layers[sheet];
+    const float dz = glm::dot(n, L.ez);
+    if (!(std::abs(dz) >= kMinCos)) return false;
+    const float dx = glm::dot(n, L.ex), dy = glm::dot(n, L.ey);
+    const glm::vec3 d = p - L.origin;
+    const float x = glm::dot(d, L.ex), y = glm::dot(d, L.ey), z = glm::dot(d, L.ez);
+    // The line over [lo, hi] stays in a box: reject it off the sheet's.
+    {
+      const float x0 = x + lo * dx, x1 = x + hi * dx, y0 = y + lo * dy, y1 = y + hi * dy;
+      const float z0 = z + lo * dz, z1 = z + hi * dz;
+      if (std::max(x0, x1) < L.xmin || std::min(x0, x1) > L.xmax || std::max(y0, y1) < L.ymin ||
+          std::min(y0, y1) > L.ymax || std::max(z0, z1) < L.hmin || std::min(z0, z1) > L.hmax)
+        return false;
+    }
+    int q = quad_at(sheet, x, y);
+    if (q < 0) {
+      // Off the sheet under p: start from where the line crosses the
+      // sheet's middle, lowest or highest height.
+      for (const float at : {0.5f * (L.hmin + L.hmax), L.hmin, L.hmax}) {
+        const float s = (at - z) / dz;
+        q = quad_at(sheet, x + s * dx, y + s * dy);
+        if (q >= 0) break;
+      }
+      if (q < 0) return false;
+    }
+    float s = 0.0f;
+    for (int k = 0; k < 4; ++k) {
+      const Plane& pl = buf.planes[L.first_quad + std::uint32_t(q)];
+      const float den = dz - pl.gx * dx - pl.gy * dy;
+      if (!(std::abs(den) > 1e-6f)) return false;
+      s = (pl.h0 + pl.gx * x + pl.gy * y - z) / den;
+      const int next = quad_at(sheet, x + s * dx, y + s * dy);
+      if (next < 0) return false;
+      if (next == q) break;
+      q = next;
+    }
+    if (!(s >= lo && s <= hi)) return false;
+    h = s;
+    quad = q;
+    mx = x + s * dx;
+    my = y + s * dy;
+    return true;
+  }
+
+  /// A meeting of probe `probe` of feather b (at its normal) with a sheet
+  /// of feather a, at height h along the probe's line, inside the band
+  /// where it is wrong (see the file comment): the moves it asks. `upward`:
+  /// the probe's feather belongs on top (or the two face apart); `apart`:
+  /// they face apart.
+  void crossing(std::uint32_t b, Probe& probe, std::uint32_t a, int side_a, float ta, float ua_in,
+                float h, bool upward, bool apart) {
+    const float depth = upward ? h + gap : gap - h;
     probe.close = true;
-    // Where on the sheet: the rows are evenly spaced in t.
-    const std::vector<float>& ts = row_t[a][std::size_t(side_a)];
-    const float ta = ts.front() + std::clamp(v, 0.0f, 1.0f) * (ts.back() - ts.front());
-    const float ua = std::clamp(u, 0.0f, 1.0f);
+    const float ua = std::clamp(ua_in, 0.0f, 1.0f);
     // The probe's own place: its barb parameter (0 on the rachis).
     const float ub = probe.side < 0 ? 0.0f : float(probe.j) / float(kSteps);
     if (ua + ub <= 0.0f && !apart) return;  // rachis on rachis: neither can give way
@@ -345,21 +549,21 @@ struct Solver {
     // its rachis); the one on top rises by the rest, its barbs turning up by
     // the fraction u of it and its rachis rising by the remainder.
     const float need = depth + 0.1f * gap;
-    const float t_probe =
-        probe.side < 0 ? float(probe.j) / 3.0f : row_t[c.feather][std::size_t(probe.side)][std::size_t(probe.row)];
+    const float t_probe = probe.side < 0 ? float(probe.j) / 3.0f
+                                         : row_t[b][std::size_t(probe.side)][std::size_t(probe.row)];
     if (apart) {
       // Both rise from their own skin, half the way each.
       const float half = 0.5f * need;
       ask(up, a, side_a, ta, ua, half * ua);
       ask_rachis(a, ta, half * (1.0f - ua));
-      if (probe.side >= 0) ask(up, c.feather, probe.side, t_probe, ub, half * ub);
-      ask_rachis(c.feather, t_probe, half * (1.0f - ub));
+      if (probe.side >= 0) ask(up, b, probe.side, t_probe, ub, half * ub);
+      ask_rachis(b, t_probe, half * (1.0f - ub));
       return;
     }
     const float u_top = upward ? ub : ua, u_under = upward ? ua : ub;
     const float under = need * u_under / (1.0f + u_under);
     const float top = need - under;
-    const std::uint32_t f_top = upward ? c.feather : a, f_under = upward ? a : c.feather;
+    const std::uint32_t f_top = upward ? b : a, f_under = upward ? a : b;
     const float t_top = upward ? t_probe : ta, t_under = upward ? ta : t_probe;
     const int side_top = upward ? probe.side : side_a, side_under = upward ? side_a : probe.side;
     if (side_top >= 0) ask(up, f_top, side_top, t_top, u_top, top * u_top);
@@ -428,19 +632,104 @@ struct Solver {
   }
 };
 
-void probe_filter(const RTCFilterFunctionNArguments* args) {
-  auto* c = reinterpret_cast<ProbeContext*>(args->context);
-  const unsigned n = args->N;
-  for (unsigned k = 0; k < n; ++k) {
-    if (args->valid[k] == 0) continue;
-    args->valid[k] = 0;  // never keep a hit: every crossing is offered
-    const unsigned id = RTCRayN_id(args->ray, n, k);
-    if (id >= c->probes.size()) continue;
-    c->solver->crossing(*c, c->probes[id], RTCHitN_instID(args->hit, n, k, 0),
-                        RTCHitN_primID(args->hit, n, k), RTCHitN_u(args->hit, n, k),
-                        RTCHitN_v(args->hit, n, k), RTCRayN_tfar(args->ray, n, k) - c->reach);
+
+/// The feathers whose world boxes come near a box: a uniform grid of cells
+/// of about the median box's size, each box entered in every cell it
+/// overlaps.
+class BoxGrid {
+ public:
+  void build(const std::vector<Layer>& layers) {
+    std::vector<float> sizes;
+    lo_ = glm::vec3(std::numeric_limits<float>::max());
+    glm::vec3 hi = -lo_;
+    for (std::size_t i = 0; i < layers.size(); ++i) {
+      if (!usable(layers[i])) continue;
+      const glm::vec3 e = layers[i].hi - layers[i].lo;
+      sizes.push_back(std::max(e.x, std::max(e.y, e.z)));
+      lo_ = glm::min(lo_, layers[i].lo);
+      hi = glm::max(hi, layers[i].hi);
+    }
+    start_.assign(1, 0);
+    entries_.clear();
+    dims_ = glm::ivec3(0);
+    if (sizes.empty()) return;
+    std::nth_element(sizes.begin(), sizes.begin() + std::ptrdiff_t(sizes.size() / 2), sizes.end());
+    cell_ = std::max(sizes[sizes.size() / 2], 1e-30f);
+    const glm::vec3 extent = hi - lo_;
+    // No more cells than a few per feather, whatever the spread.
+    const double most = 8.0 * double(sizes.size()) + 64.0;
+    for (;;) {
+      dims_ = glm::ivec3(glm::floor(extent / cell_)) + 1;
+      if (double(dims_.x) * double(dims_.y) * double(dims_.z) <= most) break;
+      cell_ *= 1.5f;
+    }
+    inv_ = 1.0f / cell_;
+    const std::size_t count = std::size_t(dims_.x) * std::size_t(dims_.y) * std::size_t(dims_.z);
+    start_.assign(count + 1, 0);
+    for (int pass = 0; pass < 2; ++pass) {
+      for (std::size_t i = 0; i < layers.size(); ++i) {
+        if (!usable(layers[i])) continue;
+        const glm::ivec3 a = cell_of(layers[i].lo), b = cell_of(layers[i].hi);
+        for (int z = a.z; z <= b.z; ++z)
+          for (int y = a.y; y <= b.y; ++y)
+            for (int x = a.x; x <= b.x; ++x) {
+              const std::size_t c = index(x, y, z);
+              if (pass == 0)
+                ++start_[c + 1];
+              else
+                entries_[fill_[c]++] = std::uint32_t(i);
+            }
+      }
+      if (pass == 0) {
+        for (std::size_t c = 0; c < count; ++c) start_[c + 1] += start_[c];
+        entries_.assign(start_[count], 0);
+        fill_.assign(start_.begin(), start_.end() - 1);
+      }
+    }
   }
-}
+
+  /// Every feather whose box meets [lo, hi], in increasing index, into `out`.
+  void query(const std::vector<Layer>& layers, const glm::vec3& lo, const glm::vec3& hi,
+             std::vector<std::uint32_t>& out) const {
+    out.clear();
+    if (entries_.empty()) return;
+    const glm::ivec3 a = cell_of(lo), b = cell_of(hi);
+    for (int z = a.z; z <= b.z; ++z)
+      for (int y = a.y; y <= b.y; ++y)
+        for (int x = a.x; x <= b.x; ++x) {
+          const std::size_t c = index(x, y, z);
+          for (std::uint32_t e = start_[c]; e < start_[c + 1]; ++e) {
+            const Layer& L = layers[entries_[e]];
+            if (L.lo.x <= hi.x && L.lo.y <= hi.y && L.lo.z <= hi.z && L.hi.x >= lo.x &&
+                L.hi.y >= lo.y && L.hi.z >= lo.z)
+              out.push_back(entries_[e]);
+          }
+        }
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+  }
+
+ private:
+  static bool usable(const Layer& L) {
+    return L.w > 0 && glm::all(glm::lessThanEqual(L.lo, L.hi));
+  }
+  glm::ivec3 cell_of(const glm::vec3& p) const {
+    const glm::vec3 f = (p - lo_) * inv_;
+    glm::ivec3 c;
+    for (int k = 0; k < 3; ++k)
+      c[k] = std::clamp(int(std::floor(std::clamp(f[k], -1.0f, float(dims_[k])))), 0, dims_[k] - 1);
+    return c;
+  }
+  std::size_t index(int x, int y, int z) const {
+    return (std::size_t(z) * std::size_t(dims_.y) + std::size_t(y)) * std::size_t(dims_.x) +
+           std::size_t(x);
+  }
+
+  glm::vec3 lo_{0.0f};
+  float cell_ = 1.0f, inv_ = 1.0f;
+  glm::ivec3 dims_{0};
+  std::vector<std::uint32_t> start_, fill_, entries_;
+};
 
 }  // namespace
 
@@ -479,7 +768,10 @@ InterpenetrationStats resolve_interpenetration(std::vector<Feather>& feathers,
   const int iterations = std::max(options.iterations, 0);
   const int sheet_barbs = std::clamp(options.sheet_barbs, 2, kMaxSheetBarbs);
 
-  Solver s;
+  // This thread's buffers (unless a constrain that solves again is using
+  // them).
+  ScratchLease<Buffers> lease;
+  Solver s(lease.get());
   s.feathers = &feathers;
   s.gap = gap;
   s.reach = reach;
@@ -523,67 +815,122 @@ InterpenetrationStats resolve_interpenetration(std::vector<Feather>& feathers,
   }
 
   std::vector<std::uint8_t> active(n), next(n);
+  std::vector<std::uint32_t> near;
+  std::vector<Probe> probes;
+  std::vector<glm::vec3> points;
+  struct ProbeGroup {
+    std::uint32_t from, to;
+    glm::vec3 centre;
+    float radius;
+  };
+  std::vector<ProbeGroup> groups;
+  BoxGrid grid;
+  const float r = gap + reach;  // each probe line runs from p - r n to p + r n
   for (s.pose = 0; s.pose < max_poses; ++s.pose) {
     s.present.assign(n, 0);
     s.normals.assign(n, glm::vec3(0.0f));
+    bool any = false;
     for (std::size_t i = 0; i < n; ++i) {
       const Feather& f = feathers[s.order[i]];
       if (s.pose >= f.poses.size() || s.row_t[i][0].size() + s.row_t[i][1].size() == 0) continue;
       s.present[i] = 1;
       s.normals[i] = f.poses[s.pose].skin_normal;
+      any = true;
     }
+    if (!any) continue;
     s.build_topology();
-    if (s.grids.empty()) continue;
-    s.place_vertices(s.present);
-    Sheets sheets(s.vertices, s.grids, s.groups, probe_filter);
     s.up.assign(2 * n * Limits::kMaxControlBarbs, 0.0f);
     s.down.assign(s.up.size(), 0.0f);
     s.rachis_up.assign(4 * n, 0.0f);
     std::copy(s.present.begin(), s.present.end(), active.begin());
     for (int round = 0;; ++round) {
-      if (round > 0) {
-        s.place_vertices(active);  // every feather moved last round is active
-        sheets.refit(active);
-      }
+      s.place_vertices(active);  // every feather moved last round is active
+      grid.build(s.layers);
       std::fill(s.up.begin(), s.up.end(), 0.0f);
       std::fill(s.down.begin(), s.down.end(), 0.0f);
       std::fill(s.rachis_up.begin(), s.rachis_up.end(), 0.0f);
       std::fill(next.begin(), next.end(), std::uint8_t(0));
-      std::size_t close = 0, probes = 0;
-      ProbeContext c;
-      rtcInitIntersectContext(&c.base);
-      c.base.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-      c.solver = &s;
-      c.reach = gap + reach;
+      std::size_t close = 0, cast = 0;
       for (std::uint32_t i = 0; i < n; ++i) {
         if (!active[i]) continue;
         const FeatherPose& p = s.feather(i).poses[s.pose];
-        c.feather = i;
-        c.normal = p.skin_normal;
-        c.probes.clear();
-        c.rays.clear();
-        auto probe = [&](const glm::vec3& at, int side, int row, int j) {
-          c.probes.push_back({std::int8_t(side), std::uint8_t(j), std::uint16_t(row), false});
-          c.rays.push_back(segment(at - c.reach * c.normal, c.normal, 2.0f * c.reach,
-                                   unsigned(c.rays.size())));
+        const glm::vec3 normal = p.skin_normal;
+        const Layer& L0 = s.layers[2 * i];
+        probes.clear();
+        points.clear();
+        groups.clear();
+        // The probes in groups (the rachis's, then a row's), each with the
+        // sphere around its points.
+        auto group = [&](std::size_t from) {
+          glm::vec3 lo = points[from], hi = points[from];
+          for (std::size_t k = from; k < points.size(); ++k) {
+            lo = glm::min(lo, points[k]);
+            hi = glm::max(hi, points[k]);
+          }
+          groups.push_back({std::uint32_t(from), std::uint32_t(points.size()), 0.5f * (lo + hi),
+                            0.5f * glm::length(hi - lo)});
         };
-        for (int j = 1; j < 4; ++j) probe(bezier_eval(p.rachis, kThirds[j]), -1, 0, j);
+        for (int j = 1; j < 4; ++j) {
+          probes.push_back({-1, std::uint8_t(j), 0, false});
+          points.push_back(bezier_eval(p.rachis, kThirds[j]));
+        }
+        group(0);
         for (int side = 0; side < 2; ++side) {
           const std::uint32_t first = s.first_vertex[2 * i + std::uint32_t(side)];
-          for (std::size_t r = 0; r < s.row_t[i][std::size_t(side)].size(); ++r)
-            for (int j = 1; j < kPoints; ++j)
-              probe(s.vertices[first + r * kPoints + std::size_t(j)], side, int(r), j);
+          for (std::size_t row = 0; row < s.rows(i, side); ++row) {
+            const std::size_t from = points.size();
+            for (int j = 1; j < kPoints; ++j) {
+              probes.push_back({std::int8_t(side), std::uint8_t(j), std::uint16_t(row), false});
+              const glm::vec3& q = s.buf.local[first + row * kPoints + std::size_t(j)];
+              points.push_back(L0.origin + q.x * L0.ex + q.y * L0.ey + q.z * L0.ez);
+            }
+            group(from);
+          }
         }
-        sheets.cast(c.base, c.rays);
-        probes += c.probes.size();
-        for (const Probe& pr : c.probes)
+        cast += probes.size();
+        // Every probe line lies in the box of the probes grown by r along
+        // the normal.
+        glm::vec3 lo = points[0], hi = points[0];
+        for (const glm::vec3& q : points) {
+          lo = glm::min(lo, q);
+          hi = glm::max(hi, q);
+        }
+        const glm::vec3 centre = 0.5f * (lo + hi);
+        const float radius = 0.5f * glm::length(hi - lo);
+        const glm::vec3 pad = r * glm::abs(normal);
+        grid.query(s.layers, lo - pad, hi + pad, near);
+        for (const std::uint32_t a : near) {
+          const std::uint32_t fa = a / 2;
+          if (fa == i || s.ids[fa] == s.ids[i]) continue;
+          // Feathers facing apart (skin normals more than 90 degrees apart)
+          // grow from different sheets of the skin (the two faces of a
+          // wing): each belongs on its own side, and a vane above the probe,
+          // on its side, is wrong. Otherwise a sheet on top of the probe's
+          // feather below p + gap n is wrong, and so is a sheet under it
+          // above p - gap n.
+          const bool apart = glm::dot(s.normals[fa], normal) < 0.0f;
+          const bool upward = apart || s.on_top(i, fa);
+          const float band_lo = upward ? -gap : -reach, band_hi = upward ? reach : gap;
+          if (!s.may_meet(a, centre, radius, normal, band_lo, band_hi)) continue;
+          for (const ProbeGroup& g : groups) {
+            if (!s.may_meet(a, g.centre, g.radius, normal, band_lo, band_hi)) continue;
+            for (std::uint32_t k = g.from; k < g.to; ++k) {
+              float h, mx, my, t, u;
+              int q;
+              if (!s.meet(a, points[k], normal, band_lo, band_hi, h, q, mx, my)) continue;
+              s.params_at(a, q, mx, my, t, u);
+              s.crossing(i, probes[k], fa, int(a % 2), t, u, h, upward, apart);
+            }
+          }
+        }
+        for (const Probe& pr : probes)
           if (pr.close) {
             ++close;
             next[i] = 1;
           }
       }
       if (round == 0) {
-        stats.probes += probes;
+        stats.probes += cast;
         stats.close_before += close;
       }
       stats.rounds = std::max(stats.rounds, round + 1);
@@ -722,9 +1069,7 @@ std::size_t count_close_pairs(const std::vector<Feather>& feathers) {
   for (Sample& smp : samples) {
     if (smp.grids.empty()) continue;
     smp.points.push_back(glm::vec3(0.0f));  // Embree's padding
-    const std::vector<SheetGroup> one = {
-        {0, std::uint32_t(smp.points.size() - 1), 0, std::uint32_t(smp.grids.size())}};
-    Sheets sheets(smp.points, smp.grids, one, pierce_filter);
+    Sheets sheets(smp.points, smp.grids, pierce_filter);
     PierceContext c;
     rtcInitIntersectContext(&c.base);
     c.owner = &smp.owner;

@@ -66,13 +66,32 @@
 //    against the same sample of the other feathers; the layering is decided
 //    once, at the first sample, so that it cannot flip within the shutter.
 //
+//  * Where a segment crosses a vane. Each sheet (a side of a feather) is
+//    taken as a height field over the plane across its feather's skin
+//    normal at its root: its vertices in that frame (x, y across the skin,
+//    h along the normal), each quad's plane h = h0 + gx x + gy y through its
+//    centroid and across its diagonals, and a raster of about one cell per
+//    quad over the sheet's box, each cell naming the quad over its centre
+//    (cells beside the sheet's edge name the edge's quad, so that the sheet
+//    reaches half a cell past its last barb and its tips). A probe's line
+//    meets a sheet where it meets the plane of the quad the raster names
+//    there, found in a few steps from the quad under the probe (the plane
+//    of one quad, then of the quad under that meeting, until it stays);
+//    lines more than about 78 degrees from the sheet's skin normal, along
+//    which it is nearly edge-on, meet nothing. Each pair of feathers is
+//    judged in its band alone (the one on top below the probe's p + gap n,
+//    or the one under above p - gap n), so that most meetings are decided
+//    by one raster cell and one plane. The sheets a probe may meet are found
+//    in a uniform grid of the sheets' boxes (about the median box in size),
+//    never by testing all pairs; a feather's probes are culled a row at a
+//    time by the sphere around them.
+//
 // The result depends only on the feathers' geometry and ids: the same for
 // any permutation of the input vector and any thread count (each lift is a
-// maximum over crossings, whatever order the ray tracer finds them in), and
-// reproducible bit for bit. Crossings are found by casting each feather's
-// probe segments, as one coherent stream, against a two-level BVH of every
-// vane (Embree grid geometry, a scene per feather instanced in one scene);
-// a round rebuilds only the feathers the last round moved.
+// maximum over crossings, whatever order they are found in), and
+// reproducible bit for bit. The large arrays (the sheets' vertices, planes
+// and rasters) are kept per thread from one call to the next, so that the
+// frames after the first reuse their memory.
 #pragma once
 
 #include "feathers/feather.h"
@@ -129,8 +148,7 @@ InterpenetrationOptions default_options(const std::vector<Feather>& feathers);
 
 /// Resolves interpenetration in place (see the file comment). Feathers must
 /// be valid (validate()); feathers with different numbers of motion samples
-/// meet only at the samples they share. Throws std::runtime_error when
-/// Embree fails.
+/// meet only at the samples they share.
 InterpenetrationStats resolve_interpenetration(std::vector<Feather>& feathers,
                                                const InterpenetrationOptions& options);
 
