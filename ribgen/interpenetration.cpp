@@ -145,7 +145,7 @@ struct Layer {
   int w = 0, h = 0;
   float xmin = 0.0f, xmax = 0.0f, ymin = 0.0f, ymax = 0.0f, hmin = 0.0f, hmax = 0.0f;
   glm::vec3 lo{0.0f}, hi{0.0f};  // world box of the vertices
-  std::uint32_t first_cell = 0, cell_budget = 0, quads = 0, first_quad = 0;
+  std::uint32_t first_cell = 0, cell_budget = 0, quads = 0;
 };
 
 /// Where a probe line meets a sheet: its side, rachis and barb parameters,
@@ -155,20 +155,24 @@ struct Meet {
   float t, u, h;
 };
 
-/// The plane h = h0 + gx x + gy y of a sheet's quad in its feather's frame
-/// (through the quad's centroid, across its diagonals).
-struct Plane {
+/// A cell of a sheet's raster: the quad over it (quad index + 1; 0 for
+/// none) and that quad's plane h = h0 + gx x + gy y in its feather's frame
+/// (through the quad's centroid, across its diagonals), side by side so
+/// that a lookup reads one cache line.
+struct Cell {
   float h0 = 0.0f, gx = 0.0f, gy = 0.0f;
+  std::uint32_t quad = 0;
 };
 
 /// The solver's large arrays, kept per thread from one call to the next so
 /// that a frame after the first reuses the memory of the last.
 struct Buffers {
-  std::vector<glm::vec3> local;       // kPoints per row, in their feather's Layer frame
-  std::vector<glm::vec3> world;       // place_vertices()'s scratch: one feather's, in the world
-  std::vector<std::uint16_t> cells;   // the layers' rasters
-  std::vector<Plane> planes;          // per quad of each layer (first_quad + q)
-  std::vector<std::uint16_t> dilated; // build_sheet()'s scratch
+  std::vector<glm::vec3> local;        // kPoints per row, in their feather's Layer frame
+  std::vector<glm::vec3> world;        // place_vertices()'s scratch: one feather's, in the world
+  std::vector<Cell> cells;             // the layers' rasters
+  std::vector<Cell> planes;            // build_sheet()'s scratch: a sheet's quads' planes
+  std::vector<std::uint16_t> raster;   // build_sheet()'s scratch: the quad of each cell
+  std::vector<std::uint16_t> dilated;  // build_sheet()'s scratch
 };
 
 struct Solver {
@@ -227,7 +231,7 @@ struct Solver {
   /// Vertex and quad counts of each sheet (fixed over the pose's rounds):
   /// kPoints per row; kSteps quads between neighbouring rows.
   void build_topology() {
-    std::uint32_t nv = 0, nc = 0, nq = 0;
+    std::uint32_t nv = 0, nc = 0;
     first_vertex.assign(2 * order.size(), 0);
     layers.assign(2 * order.size(), Layer{});
     for (std::uint32_t i = 0; i < order.size(); ++i) {
@@ -240,14 +244,11 @@ struct Solver {
         layers[sheet].first_cell = nc;
         layers[sheet].quads = n >= 2 ? std::uint32_t(kSteps * (n - 1)) : 0u;
         layers[sheet].cell_budget = layers[sheet].quads + 16;
-        layers[sheet].first_quad = nq;
         nc += layers[sheet].cell_budget;
-        nq += layers[sheet].quads;
       }
     }
     buf.local.assign(nv, glm::vec3(0.0f));
-    buf.cells.assign(nc, 0);
-    buf.planes.assign(nq, Plane{});
+    buf.cells.assign(nc, Cell{});
   }
 
   /// The sheets' vertices of the current control barbs, and their layers:
@@ -342,8 +343,9 @@ struct Solver {
     L.x0 = L.xmin;
     L.y0 = L.ymin;
     L.inv_cell = 1.0f / cell;
-    std::uint16_t* raster = &buf.cells[L.first_cell];
-    std::fill(raster, raster + std::size_t(w) * std::size_t(h), std::uint16_t(0));
+    buf.raster.assign(std::size_t(w) * std::size_t(h), 0);
+    buf.planes.resize(quads);
+    std::uint16_t* raster = buf.raster.data();
     for (std::uint32_t q = 0; q < quads; ++q) {
       const std::uint32_t a = v0 + (q / kSteps) * kPoints + q % kSteps;
       const glm::vec2 c[4] = {glm::vec2(buf.local[a]), glm::vec2(buf.local[a + 1]),
@@ -353,7 +355,7 @@ struct Solver {
                                         buf.local[a + kPoints] - buf.local[a + 1]);
         const glm::vec3 mid =
             0.25f * (buf.local[a] + buf.local[a + 1] + buf.local[a + kPoints + 1] + buf.local[a + kPoints]);
-        Plane& pl = buf.planes[L.first_quad + q];
+        Cell& pl = buf.planes[q];
         if (std::abs(nn.z) > 1e-30f) {
           pl.gx = -nn.x / nn.z;
           pl.gy = -nn.y / nn.z;
@@ -402,7 +404,16 @@ struct Solver {
         else if (cy + 1 < h && raster[c + std::size_t(w)] != 0) q = raster[c + std::size_t(w)];
         buf.dilated[c] = q;
       }
-    std::copy(buf.dilated.begin(), buf.dilated.end(), raster);
+    Cell* out = &buf.cells[L.first_cell];
+    for (std::size_t c = 0; c < buf.dilated.size(); ++c) {
+      const std::uint16_t q = buf.dilated[c];
+      if (q == 0) {
+        out[c] = Cell{};
+      } else {
+        out[c] = buf.planes[q - 1u];
+        out[c].quad = q;
+      }
+    }
   }
 
   static float cross2(const glm::vec2& a, const glm::vec2& b) { return a.x * b.y - a.y * b.x; }
@@ -415,13 +426,15 @@ struct Solver {
     return !(neg && pos);
   }
 
-  /// The quad of a sheet under the point (x, y) of its frame that its
-  /// raster names (-1 for none).
-  int quad_at(std::uint32_t sheet, float x, float y) const {
+  /// The cell of a sheet's raster under the point (x, y) of its frame, when
+  /// it names a quad (null otherwise).
+  const Cell* cell_at(std::uint32_t sheet, float x, float y) const {
     const Layer& L = layers[sheet];
     const float fx = (x - L.x0) * L.inv_cell, fy = (y - L.y0) * L.inv_cell;
-    if (!(fx >= 0.0f && fy >= 0.0f && fx < float(L.w) && fy < float(L.h))) return -1;
-    return int(buf.cells[L.first_cell + std::uint32_t(fy) * std::uint32_t(L.w) + std::uint32_t(fx)]) - 1;
+    if (!(fx >= 0.0f && fy >= 0.0f && fx < float(L.w) && fy < float(L.h))) return nullptr;
+    const Cell& c =
+        buf.cells[L.first_cell + std::uint32_t(fy) * std::uint32_t(L.w) + std::uint32_t(fx)];
+    return c.quad != 0 ? &c : nullptr;
   }
 
   /// The rachis and barb parameters of the point (x, y) on quad q of a
@@ -502,31 +515,30 @@ struct Solver {
           std::min(y0, y1) > L.ymax || std::max(z0, z1) < L.hmin || std::min(z0, z1) > L.hmax)
         return false;
     }
-    int q = quad_at(sheet, x, y);
-    if (q < 0) {
+    const Cell* c = cell_at(sheet, x, y);
+    if (!c) {
       // Off the sheet under p: start from where the line crosses the
       // sheet's middle, lowest or highest height.
       for (const float at : {0.5f * (L.hmin + L.hmax), L.hmin, L.hmax}) {
         const float s = (at - z) / dz;
-        q = quad_at(sheet, x + s * dx, y + s * dy);
-        if (q >= 0) break;
+        c = cell_at(sheet, x + s * dx, y + s * dy);
+        if (c) break;
       }
-      if (q < 0) return false;
+      if (!c) return false;
     }
     float s = 0.0f;
     for (int k = 0; k < 4; ++k) {
-      const Plane& pl = buf.planes[L.first_quad + std::uint32_t(q)];
-      const float den = dz - pl.gx * dx - pl.gy * dy;
+      const float den = dz - c->gx * dx - c->gy * dy;
       if (!(std::abs(den) > 1e-6f)) return false;
-      s = (pl.h0 + pl.gx * x + pl.gy * y - z) / den;
-      const int next = quad_at(sheet, x + s * dx, y + s * dy);
-      if (next < 0) return false;
-      if (next == q) break;
-      q = next;
+      s = (c->h0 + c->gx * x + c->gy * y - z) / den;
+      const Cell* next = cell_at(sheet, x + s * dx, y + s * dy);
+      if (!next) return false;
+      if (next->quad == c->quad) break;
+      c = next;
     }
     if (!(s >= lo && s <= hi)) return false;
     h = s;
-    quad = q;
+    quad = int(c->quad) - 1;
     mx = x + s * dx;
     my = y + s * dy;
     return true;
