@@ -69,7 +69,10 @@ class Sheets {
     rtcSetSharedGeometryBuffer(mesh, RTC_BUFFER_TYPE_GRID, 0, RTC_FORMAT_GRID, grids.data(), 0,
                                sizeof(RTCGrid), grids.size());
     check(device, "rtcSetSharedGeometryBuffer");
-    rtcSetGeometryIntersectFilterFunction(mesh, filter);
+    if (filter) {
+      rtcSetGeometryIntersectFilterFunction(mesh, filter);
+      rtcSetGeometryOccludedFilterFunction(mesh, filter);
+    }
     rtcCommitGeometry(mesh);
     rtcAttachGeometryByID(scene_, mesh, 0);
     rtcReleaseGeometry(mesh);
@@ -89,6 +92,16 @@ class Sheets {
             float tfar) const {
     RTCRayHit rh = segment(origin, dir, tfar, 0);
     rtcIntersect1(scene_, &context, &rh);
+  }
+
+  /// Whether the segment origin + t dir, t in [0, tfar], crosses a quad (a
+  /// scene without a filter).
+  bool blocked(const glm::vec3& origin, const glm::vec3& dir, float tfar) const {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    RTCRayHit rh = segment(origin, dir, tfar, 0);
+    rtcOccluded1(scene_, &context, &rh.ray);
+    return rh.ray.tfar < 0.0f;
   }
 
  private:
@@ -1009,41 +1022,44 @@ void pierce_filter(const RTCFilterFunctionNArguments* args) {
 
 }  // namespace
 
-std::size_t count_close_pairs(const std::vector<Feather>& feathers) {
-  if (feathers.empty()) return 0;
-  constexpr int kSegments = 4;
-  constexpr int kPoints = kSegments + 1;
+namespace {
 
+constexpr int kMeasureSegments = 4;
+constexpr int kMeasurePoints = kMeasureSegments + 1;
+
+/// Every barb of every feather at one motion sample, as feather_detail grows
+/// it at full detail, as polylines of kMeasurePoints; and the sheets of
+/// triangles that join each side's neighbouring barbs.
+struct ExpandedSample {
+  std::vector<glm::vec3> points;  // kMeasurePoints per barb
+  std::vector<std::uint32_t> barb_owner;
+  std::vector<RTCGrid> grids;        // the sheets: a grid per side
+  std::vector<std::uint32_t> owner;  // feather of each grid
+};
+
+/// The expanded vanes of every feather, a sample per motion sample (the
+/// first alone when `first_only`).
+std::vector<ExpandedSample> expanded_vanes(const std::vector<Feather>& feathers, bool first_only) {
   std::size_t max_poses = 0;
-  std::vector<std::uint64_t> ids(feathers.size());
-  for (std::size_t i = 0; i < feathers.size(); ++i) {
-    max_poses = std::max(max_poses, feathers[i].poses.size());
-    ids[i] = feathers[i].id;
-  }
-
-  // Every barb of every feather, per sample, as polylines of kPoints; and
-  // per feather and side the range of its barbs.
-  struct Sample {
-    std::vector<glm::vec3> points;       // kPoints per barb
-    std::vector<std::uint32_t> barb_owner;
-    std::vector<RTCGrid> grids;          // the sheets: a grid per side
-    std::vector<std::uint32_t> owner;    // feather of each grid
-  };
-  std::vector<Sample> samples(max_poses);
+  for (const Feather& f : feathers) max_poses = std::max(max_poses, f.poses.size());
+  if (first_only) max_poses = std::min<std::size_t>(max_poses, 1);
+  std::vector<ExpandedSample> samples(max_poses);
   Expansion ex;
   for (std::uint32_t fi = 0; fi < feathers.size(); ++fi) {
     const Feather& f = feathers[fi];
     if (f.poses.empty()) continue;
     FeatherSet set;
-    set.times.resize(f.poses.size());
-    for (std::size_t i = 0; i < set.times.size(); ++i) set.times[i] = float(i);
     set.feathers.push_back(f);
+    if (first_only) set.feathers[0].poses.resize(1);
+    const std::size_t poses = set.feathers[0].poses.size();
+    set.times.resize(poses);
+    for (std::size_t i = 0; i < poses; ++i) set.times[i] = float(i);
     expand(set, control_bound(set), 1e38f, ex);
     const int left = full_barb_count(f, kLeft), right = full_barb_count(f, kRight);
     const bool sides_known = left >= 0 && right >= 0 && left + right == ex.barbs.curves;
-    for (std::size_t pose = 0; pose < ex.barbs.P.size(); ++pose) {
+    for (std::size_t pose = 0; pose < ex.barbs.P.size() && pose < samples.size(); ++pose) {
       const std::vector<float>& P = ex.barbs.P[pose];
-      Sample& out = samples[pose];
+      ExpandedSample& out = samples[pose];
       const std::uint32_t first = std::uint32_t(out.points.size());
       for (int c = 0; c < ex.barbs.curves; ++c) {
         Cubic3 cubic;
@@ -1051,8 +1067,8 @@ std::size_t count_close_pairs(const std::vector<Feather>& feathers) {
           const std::size_t o = std::size_t(c) * 12u + j * 3u;
           cubic[j] = glm::vec3(P[o], P[o + 1], P[o + 2]);
         }
-        for (int k = 0; k < kPoints; ++k)
-          out.points.push_back(bezier_eval(cubic, float(k) / float(kSegments)));
+        for (int k = 0; k < kMeasurePoints; ++k)
+          out.points.push_back(bezier_eval(cubic, float(k) / float(kMeasureSegments)));
         out.barb_owner.push_back(fi);
       }
       // A sheet per side, joining its neighbouring barbs (one over all the
@@ -1060,9 +1076,9 @@ std::size_t count_close_pairs(const std::vector<Feather>& feathers) {
       auto sheet = [&](int from, int to) {
         if (to - from < 2) return;
         RTCGrid grid;
-        grid.startVertexID = first + std::uint32_t(from * kPoints);
-        grid.stride = kPoints;
-        grid.width = kPoints;
+        grid.startVertexID = first + std::uint32_t(from * kMeasurePoints);
+        grid.stride = kMeasurePoints;
+        grid.width = kMeasurePoints;
         grid.height = static_cast<unsigned short>(to - from);
         out.grids.push_back(grid);
         out.owner.push_back(fi);
@@ -1076,11 +1092,19 @@ std::size_t count_close_pairs(const std::vector<Feather>& feathers) {
       }
     }
   }
+  for (ExpandedSample& smp : samples) smp.points.push_back(glm::vec3(0.0f));  // Embree's padding
+  return samples;
+}
 
+}  // namespace
+
+std::size_t count_close_pairs(const std::vector<Feather>& feathers) {
+  if (feathers.empty()) return 0;
+  std::vector<std::uint64_t> ids(feathers.size());
+  for (std::size_t i = 0; i < feathers.size(); ++i) ids[i] = feathers[i].id;
   std::size_t pairs = 0;
-  for (Sample& smp : samples) {
+  for (const ExpandedSample& smp : expanded_vanes(feathers, false)) {
     if (smp.grids.empty()) continue;
-    smp.points.push_back(glm::vec3(0.0f));  // Embree's padding
     Sheets sheets(smp.points, smp.grids, pierce_filter);
     PierceContext c;
     rtcInitIntersectContext(&c.base);
@@ -1088,9 +1112,9 @@ std::size_t count_close_pairs(const std::vector<Feather>& feathers) {
     c.ids = &ids;
     for (std::size_t b = 0; b < smp.barb_owner.size(); ++b) {
       c.id = ids[smp.barb_owner[b]];
-      for (int k = 0; k < kSegments; ++k) {
-        const glm::vec3& a = smp.points[b * kPoints + std::size_t(k)];
-        const glm::vec3 d = smp.points[b * kPoints + std::size_t(k) + 1] - a;
+      for (int k = 0; k < kMeasureSegments; ++k) {
+        const glm::vec3& a = smp.points[b * kMeasurePoints + std::size_t(k)];
+        const glm::vec3 d = smp.points[b * kMeasurePoints + std::size_t(k) + 1] - a;
         if (d == glm::vec3(0.0f)) continue;
         c.hits.clear();
         sheets.cast(c.base, a, d, 1.0f);
@@ -1101,6 +1125,21 @@ std::size_t count_close_pairs(const std::vector<Feather>& feathers) {
     }
   }
   return pairs;
+}
+
+std::size_t count_covered(const std::vector<Feather>& feathers,
+                          const std::vector<glm::vec3>& points,
+                          const std::vector<glm::vec3>& normals, float reach) {
+  if (feathers.empty() || points.size() != normals.size() || !(reach > 0.0f) ||
+      !std::isfinite(reach))
+    return 0;
+  const std::vector<ExpandedSample> samples = expanded_vanes(feathers, true);
+  if (samples.empty() || samples[0].grids.empty()) return 0;
+  const Sheets sheets(samples[0].points, samples[0].grids, nullptr);
+  std::size_t covered = 0;
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (sheets.blocked(points[i], normals[i], reach)) ++covered;
+  return covered;
 }
 
 FEATHERS_NAMESPACE_END

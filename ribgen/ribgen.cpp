@@ -618,8 +618,19 @@ FrameStats Generator::write_frame(int frame) const {
         if (k == 0) inside_last[std::size_t(&f - all.data())] = bs.inside_after;
       };
     lap(clock);
+    // The skin's vertices, and how far above them a vane still covers them.
+    float longest = 0.0f;
+    for (const Feather& f : all)
+      if (!f.poses.empty())
+        longest = std::max(longest, glm::length(f.poses[0].rachis[3] - f.poses[0].rachis[0]));
+    auto covered = [&](const std::vector<Feather>& v) {
+      const std::vector<glm::vec3>& points = sample_points[0];
+      if (points.empty()) return 0.0;
+      return double(count_covered(v, points, sample_normals[0], longest)) / double(points.size());
+    };
     if (options_.measure) {
       st.close_pairs_before = (long long)count_close_pairs(all);
+      st.skin_covered_before = covered(all);
       st.seconds_measure += lap(clock);
     }
     if (solvers.interpenetration) {
@@ -642,6 +653,7 @@ FrameStats Generator::write_frame(int frame) const {
       for (const auto& system_feathers : feathers)
         all.insert(all.end(), system_feathers.begin(), system_feathers.end());
       st.close_pairs_after = (long long)count_close_pairs(all);
+      st.skin_covered_after = covered(all);
       st.seconds_measure += lap(clock);
     }
   }

@@ -27,7 +27,7 @@ namespace {
 using namespace feathers;
 
 std::string stats_json(const FrameStats& s) {
-  char buf[1024];
+  char buf[2048];
   std::snprintf(buf, sizeof buf,
                 "{\"frame\": %d, \"feathers\": %zu, \"skipped\": %zu, \"procedurals\": %zu, "
                 "\"groups\": %zu, \"bytes\": %zu, \"seconds\": %.6f, \"seconds_groom\": %.6f, "
@@ -35,6 +35,7 @@ std::string stats_json(const FrameStats& s) {
                 "\"cvs_inside_skin_before\": %zu, \"cvs_inside_skin_after\": %zu, "
                 "\"close_probes_before\": %zu, \"close_probes_after\": %zu, "
                 "\"close_pairs_before\": %lld, \"close_pairs_after\": %lld, "
+                "\"skin_covered_before\": %.4f, \"skin_covered_after\": %.4f, "
                 "\"max_rachis_turn_deg\": %.4f, \"max_twist_deg\": %.4f, \"max_skin_turn_deg\": %.4f, "
                 "\"max_skin_twist_deg\": %.4f, \"creased\": %zu, "
                 "\"max_crease_turn_deg\": %.4f, \"max_crease_chord_turn_deg\": %.4f, "
@@ -43,6 +44,7 @@ std::string stats_json(const FrameStats& s) {
                 s.seconds_groom, s.seconds_barbs, s.seconds_interpenetration, s.seconds_measure,
                 s.cvs_inside_skin_before, s.cvs_inside_skin_after, s.close_probes_before,
                 s.close_probes_after, s.close_pairs_before, s.close_pairs_after,
+                s.skin_covered_before, s.skin_covered_after,
                 s.max_rachis_turn_deg, s.max_twist_deg, s.max_skin_turn_deg, s.max_skin_twist_deg,
                 s.creased, s.max_crease_turn_deg, s.max_crease_chord_turn_deg,
                 s.max_crease_chord_world_turn_deg);
@@ -97,7 +99,8 @@ int main(int argc, char** argv) {
                "earlier run over the frames before them) instead of simulating again");
   app.add_flag("--measure", measure,
                "with --stats, also measure close pairs of expanded barbs (close_pairs_before, "
-               "close_pairs_after), and since the last frame the largest turn and twist of a "
+               "close_pairs_after) and the share of the skin they cover (skin_covered_before, "
+               "skin_covered_after), and since the last frame the largest turn and twist of a "
                "feather, absolute and beyond the skin around it (max_rachis_turn_deg, "
                "max_twist_deg, max_skin_turn_deg, max_skin_twist_deg) and in creases "
                "(creased, max_crease_turn_deg, max_crease_chord_turn_deg, "

@@ -306,6 +306,28 @@ TEST(Interpenetration, CountClosePairsCountsPiercingsOfOtherFeathers) {
   EXPECT_EQ(count_close_pairs({}), 0u);
 }
 
+TEST(Interpenetration, CountCoveredCountsSkinPointsUnderAVane) {
+  const glm::vec3 y(0, 1, 0);
+  const std::vector<Feather> one = {straight_feather(1, glm::vec3(0.0f), tilted(0.0f), y, 1.0f)};
+  // Skin points a little under the feather, looking up: along the rachis
+  // they see its vane; past its tip and far to its side they do not.
+  const std::vector<glm::vec3> under = {{0.3f, -0.1f, 0.0f}, {0.5f, -0.1f, 0.02f},
+                                        {0.7f, -0.1f, -0.02f}};
+  const std::vector<glm::vec3> bare = {{1.5f, -0.1f, 0.0f}, {0.5f, -0.1f, 2.0f},
+                                       {-0.5f, -0.1f, 0.0f}};
+  const std::vector<glm::vec3> up(3, y), down(3, -y);
+  EXPECT_EQ(count_covered(one, under, up, 0.5f), 3u);
+  EXPECT_EQ(count_covered(one, bare, up, 0.5f), 0u);
+  // Within reach only, and only looking toward the vane.
+  EXPECT_EQ(count_covered(one, under, up, 0.05f), 0u);
+  EXPECT_EQ(count_covered(one, under, down, 0.5f), 0u);
+  // Nothing to measure.
+  EXPECT_EQ(count_covered({}, under, up, 0.5f), 0u);
+  EXPECT_EQ(count_covered(one, under, {y}, 0.5f), 0u);
+  EXPECT_EQ(count_covered(one, under, up, 0.0f), 0u);
+  EXPECT_EQ(count_covered(one, under, up, std::nanf("")), 0u);
+}
+
 TEST(Interpenetration, IndependentOfInputOrder) {
   std::vector<Feather> v = sphere_feathers(60, 15.0f, true);
   std::mt19937 rng(11);

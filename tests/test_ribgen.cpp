@@ -319,6 +319,11 @@ TEST(RibgenSolvers, InterpenetrationReducesCloseCvs) {
   EXPECT_LT(s.close_probes_after, s.close_probes_before);
   EXPECT_GE(s.close_pairs_before, 0);
   EXPECT_LT(s.close_pairs_after, s.close_pairs_before);
+  // The feathers still cover the skin: most of the bird, and nearly as much
+  // of it after the feathers give way to each other as before.
+  EXPECT_GT(s.skin_covered_before, 0.5);
+  EXPECT_LE(s.skin_covered_before, 1.0);
+  EXPECT_GT(s.skin_covered_after, s.skin_covered_before - 0.05);
   expect_bounds_hold(out.path, {1}, gen, "interpenetration");
 }
 

@@ -166,5 +166,15 @@ InterpenetrationStats resolve_interpenetration(std::vector<Feather>& feathers,
 /// std::runtime_error when Embree fails.
 std::size_t count_close_pairs(const std::vector<Feather>& feathers);
 
+/// A measure of how much of the skin the feathers cover, on the same vanes
+/// as count_close_pairs() at the first motion sample: how many of the skin
+/// points see a vane along their normal, within `reach` (the segment from
+/// points[i] to points[i] + reach normals[i] crosses a vane). 0 when the
+/// sizes differ or reach is not positive and finite. Throws
+/// std::runtime_error when Embree fails.
+std::size_t count_covered(const std::vector<Feather>& feathers,
+                          const std::vector<glm::vec3>& points,
+                          const std::vector<glm::vec3>& normals, float reach);
+
 FEATHERS_NAMESPACE_END
 }  // namespace feathers

@@ -90,6 +90,12 @@ struct FrameStats {
   /// feather's vane (count_close_pairs), before and after interpenetration.
   long long close_pairs_before = -1;
   long long close_pairs_after = -1;
+  /// With measure (else -1): the fraction of the skin's vertices that see a
+  /// vane along their normal within the longest rachis (count_covered, at
+  /// the first motion sample), before and after interpenetration: the
+  /// feathers still cover the skin.
+  double skin_covered_before = -1.0;
+  double skin_covered_after = -1.0;
   double max_rachis_turn_deg = 0.0;        ///< with measure: the largest turn of a rachis root since the last frame
   double max_twist_deg = 0.0;              ///< with measure: the largest twist of a feather about its rachis since the last frame
   /// With measure: the largest turn of a rachis root, and the largest twist

@@ -20,6 +20,7 @@ check "--stats prints one JSON line per frame" "[ \$(wc -l <'$tmp/stats') = 2 ]"
 for key in frame feathers procedurals bytes seconds seconds_groom seconds_barbs \
            seconds_interpenetration seconds_measure cvs_inside_skin_before cvs_inside_skin_after \
            close_probes_before close_probes_after close_pairs_before close_pairs_after \
+           skin_covered_before skin_covered_after \
            max_rachis_turn_deg max_twist_deg max_skin_turn_deg max_skin_twist_deg creased \
            max_crease_turn_deg max_crease_chord_turn_deg max_crease_chord_world_turn_deg; do
   check "--stats has the key $key" "grep -q '\"$key\": ' '$tmp/stats'"
