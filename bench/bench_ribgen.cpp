@@ -61,7 +61,8 @@ void write_sphere(const fs::path& dir, int rings, int segments) {
 }
 
 /// Times write_frame with the groom's solvers (the barb solver and coherent
-/// frames by default), or with every solver switched off.
+/// frames by default), with every solver switched off, or with every one on
+/// (barbs, coherence, slide, interpenetration and dynamics).
 void run(benchmark::State& state, const std::string& groom_path, int frame, long solvers) {
   TempDir out;
   RibgenOptions options;
@@ -69,9 +70,11 @@ void run(benchmark::State& state, const std::string& groom_path, int frame, long
   Groom groom = read_groom(groom_path);
   if (solvers == 0) {
     groom.solvers.barbs = groom.solvers.coherence = groom.solvers.interpenetration = false;
+    groom.solvers.slide = false;
     groom.solvers.dynamics.enabled = false;
   } else if (solvers == 2) {
     groom.solvers.barbs = groom.solvers.coherence = groom.solvers.interpenetration = true;
+    groom.solvers.slide = true;
     groom.solvers.dynamics.enabled = true;
   }
   Generator gen(groom, options);
@@ -97,7 +100,7 @@ void BM_Ribgen10kFeathersOn100kTriangles(benchmark::State& state) {
 }
 
 // Argument: 0 without solvers, 1 with the groom's default solvers, 2 with
-// every solver on (barbs, coherence, interpenetration and dynamics).
+// every solver on (barbs, coherence, slide, interpenetration and dynamics).
 BENCHMARK(BM_RibgenExample)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Ribgen10kFeathersOn100kTriangles)
     ->Arg(0)

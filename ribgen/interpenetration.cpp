@@ -188,6 +188,11 @@ struct Buffers {
   std::vector<std::uint16_t> dilated;  // build_sheet()'s scratch
 };
 
+/// A probe line's direction in a sheet's frame, and its band of heights.
+struct Line {
+  float dx = 0.0f, dy = 0.0f, dz = 0.0f, lo = 0.0f, hi = 0.0f;
+};
+
 struct Solver {
   explicit Solver(Buffers& b) : buf(b) {}
 
@@ -439,14 +444,18 @@ struct Solver {
     return !(neg && pos);
   }
 
-  /// The cell of a sheet's raster under the point (x, y) of its frame, when
-  /// it names a quad (null otherwise).
-  const Cell* cell_at(std::uint32_t sheet, float x, float y) const {
-    const Layer& L = layers[sheet];
+  /// The index of the cell of a sheet's raster under the point (x, y) of
+  /// its frame (-1 off the raster).
+  int cell_index(const Layer& L, float x, float y) const {
     const float fx = (x - L.x0) * L.inv_cell, fy = (y - L.y0) * L.inv_cell;
-    if (!(fx >= 0.0f && fy >= 0.0f && fx < float(L.w) && fy < float(L.h))) return nullptr;
-    const Cell& c =
-        buf.cells[L.first_cell + std::uint32_t(fy) * std::uint32_t(L.w) + std::uint32_t(fx)];
+    if (!(fx >= 0.0f && fy >= 0.0f && fx < float(L.w) && fy < float(L.h))) return -1;
+    return int(fy) * L.w + int(fx);
+  }
+
+  /// The cell under (x, y), when it names a quad (null otherwise).
+  const Cell* cell_at(const Layer& L, int index) const {
+    if (index < 0) return nullptr;
+    const Cell& c = buf.cells[L.first_cell + std::uint32_t(index)];
     return c.quad != 0 ? &c : nullptr;
   }
 
@@ -507,17 +516,30 @@ struct Solver {
              std::max(az, bz) + radius < L.hmin || std::min(az, bz) - radius > L.hmax);
   }
 
+  /// The direction n of a feather's probe lines in a sheet's frame, and the
+  /// band [lo, hi] of heights along them where a meeting counts; false when
+  /// n is too oblique to the sheet for any to.
+  bool line_to(std::uint32_t sheet, const glm::vec3& n, float lo, float hi, Line& line) const {
+    const Layer& L = layers[sheet];
+    if (L.w == 0) return false;
+    line.dz = glm::dot(n, L.ez);
+    if (!(std::abs(line.dz) >= kMinCos)) return false;
+    line.dx = glm::dot(n, L.ex);
+    line.dy = glm::dot(n, L.ey);
+    line.lo = lo;
+    line.hi = hi;
+    return true;
+  }
+
   /// Where the line p + h n meets a sheet at h in [lo, hi] (h along the
-  /// line from p): on the plane of the quad under p in the sheet's frame,
+  /// line from p; n and the band as line_to() put them): on the plane of the quad under p in the sheet's frame,
   /// then again on the quad under that meeting, until the quad stays the
   /// same (at most 4 steps). False where it does not, or meets it too
   /// obliquely. On success, (x, y) is the meeting in the sheet's frame.
-  bool meet(std::uint32_t sheet, const glm::vec3& p, const glm::vec3& n, float lo, float hi,
-            float& h, int& quad, float& mx, float& my) const {
+  bool meet(std::uint32_t sheet, const Line& line, const glm::vec3& p, float& h, int& quad,
+            float& mx, float& my) const {
     const Layer& L = layers[sheet];
-    const float dz = glm::dot(n, L.ez);
-    if (!(std::abs(dz) >= kMinCos)) return false;
-    const float dx = glm::dot(n, L.ex), dy = glm::dot(n, L.ey);
+    const float dx = line.dx, dy = line.dy, dz = line.dz, lo = line.lo, hi = line.hi;
     const glm::vec3 d = p - L.origin;
     const float x = glm::dot(d, L.ex), y = glm::dot(d, L.ey), z = glm::dot(d, L.ez);
     // The line over [lo, hi] stays in a box: reject it off the sheet's.
@@ -528,13 +550,15 @@ struct Solver {
           std::min(y0, y1) > L.ymax || std::max(z0, z1) < L.hmin || std::min(z0, z1) > L.hmax)
         return false;
     }
-    const Cell* c = cell_at(sheet, x, y);
+    int index = cell_index(L, x, y);
+    const Cell* c = cell_at(L, index);
     if (!c) {
       // Off the sheet under p: start from where the line crosses the
       // sheet's middle, lowest or highest height.
       for (const float at : {0.5f * (L.hmin + L.hmax), L.hmin, L.hmax}) {
         const float s = (at - z) / dz;
-        c = cell_at(sheet, x + s * dx, y + s * dy);
+        index = cell_index(L, x + s * dx, y + s * dy);
+        c = cell_at(L, index);
         if (c) break;
       }
       if (!c) return false;
@@ -544,10 +568,13 @@ struct Solver {
       const float den = dz - c->gx * dx - c->gy * dy;
       if (!(std::abs(den) > 1e-6f)) return false;
       s = (c->h0 + c->gx * x + c->gy * y - z) / den;
-      const Cell* next = cell_at(sheet, x + s * dx, y + s * dy);
+      const int next_index = cell_index(L, x + s * dx, y + s * dy);
+      if (next_index == index) break;  // the same cell: the same quad
+      const Cell* next = cell_at(L, next_index);
       if (!next) return false;
       if (next->quad == c->quad) break;
       c = next;
+      index = next_index;
     }
     if (!(s >= lo && s <= hi)) return false;
     h = s;
@@ -936,13 +963,15 @@ InterpenetrationStats resolve_interpenetration(std::vector<Feather>& feathers,
           const bool apart = glm::dot(s.normals[fa], normal) < 0.0f;
           const bool upward = apart || s.on_top(i, fa);
           const float band_lo = upward ? -gap : -reach, band_hi = upward ? reach : gap;
+          Line line;
+          if (!s.line_to(a, normal, band_lo, band_hi, line)) continue;
           if (!s.may_meet(a, centre, radius, normal, band_lo, band_hi)) continue;
           for (const ProbeGroup& g : groups) {
             if (!s.may_meet(a, g.centre, g.radius, normal, band_lo, band_hi)) continue;
             for (std::uint32_t k = g.from; k < g.to; ++k) {
               float h, mx, my, t, u;
               int q;
-              if (!s.meet(a, points[k], normal, band_lo, band_hi, h, q, mx, my)) continue;
+              if (!s.meet(a, line, points[k], h, q, mx, my)) continue;
               s.params_at(a, q, mx, my, t, u);
               s.crossing(i, probes[k], fa, int(a % 2), t, u, h, upward, apart);
             }
