@@ -1,7 +1,8 @@
 // ribgen's time and bytes per frame: the example creature, and 10,000
 // feathers on a 100,000-triangle mesh (a UV sphere made here), without the
 // solvers, with the default ones and with all of them. Generator::write_frame is timed, files and all, into a temporary
-// folder; follicle placement happens once, outside the timing.
+// folder; follicle placement and a first frame happen once, outside the
+// timing.
 #include "feathers/cache.h"
 #include "feathers/groom.h"
 #include "feathers/ribgen.h"
@@ -79,7 +80,9 @@ void run(benchmark::State& state, const std::string& groom_path, int frame, long
   }
   Generator gen(groom, options);
   if (gen.simulated()) gen.simulate(frame - 1, frame);  // outside the timing
-  FrameStats last;
+  // One frame outside the timing: a ribgen worker writes many frames, and
+  // from its second on reuses the memory its first allocated.
+  FrameStats last = gen.write_frame(frame);
   for (auto _ : state) last = gen.write_frame(frame);
   state.counters["feathers"] = double(last.feathers);
   state.counters["bytes/frame"] = double(last.bytes);
