@@ -348,11 +348,15 @@ struct Solver {
     const std::uint32_t quads = L.quads;
     const float W = L.xmax - L.xmin, H = L.ymax - L.ymin;
     if (quads == 0 || !(W > 0.0f) || !(H > 0.0f) || !std::isfinite(W * H)) return;
-    float cell = std::sqrt(W * H / float(quads));
+    // About a cell per quad; a sheet seen nearly edge-on (one side of its
+    // box far longer than the other) keeps at least a row of cells along
+    // its length.
+    const float budget = float(L.cell_budget);
+    float cell = std::max(std::sqrt(W * H / float(quads)), std::max(W, H) / budget);
     int w = 0, h = 0;
     for (;;) {
-      w = std::max(1, int(std::ceil(W / cell)));
-      h = std::max(1, int(std::ceil(H / cell)));
+      w = std::max(1, int(std::min(std::ceil(W / cell), budget)));
+      h = std::max(1, int(std::min(std::ceil(H / cell), budget)));
       if (std::uint32_t(w) * std::uint32_t(h) <= L.cell_budget) break;
       cell *= 1.05f;
     }

@@ -377,6 +377,24 @@ TEST(Interpenetration, FarApartFeathersUnchanged) {
   for (std::size_t i = 0; i < v.size(); ++i) EXPECT_TRUE(same_bits(v[i], before[i]));
 }
 
+TEST(Interpenetration, FeatherStandingOnItsSkinIsJudgedToo) {
+  // A feather standing almost straight up from its skin: its vane, seen along
+  // its skin normal, is a sliver (a raster of a row of cells). A flat
+  // feather on the same skin lies through it: the crossing is found, and
+  // the solve stays valid and reproducible.
+  const glm::vec3 y(0, 1, 0);
+  const glm::vec3 up = glm::normalize(glm::vec3(0.002f, 1.0f, 0.0f));
+  std::vector<Feather> v = {straight_feather(1, glm::vec3(0.0f), tilted(0.0f), y, 1.0f),
+                            straight_feather(2, glm::vec3(0.5f, -0.3f, 0.0f), up, y, 0.6f)};
+  const std::vector<Feather> before = v;
+  const InterpenetrationStats st = resolve_interpenetration(v, default_options(v));
+  EXPECT_GT(st.close_before, 0u);
+  for (std::size_t i = 0; i < v.size(); ++i) EXPECT_EQ(validate(v[i], 1), "") << i;
+  std::vector<Feather> again = before;
+  resolve_interpenetration(again, default_options(again));
+  for (std::size_t i = 0; i < v.size(); ++i) EXPECT_TRUE(same_bits(v[i], again[i])) << i;
+}
+
 TEST(Interpenetration, LargeRandomSetStaysValid) {
   std::mt19937 rng(2024);
   std::vector<Feather> v;
