@@ -50,7 +50,7 @@ RTCRayHit segment(const glm::vec3& origin, const glm::vec3& dir, float tfar, uns
 
 /// An Embree scene of one grid mesh over caller-owned vertex and grid arrays.
 /// A grid of w x h vertices is (w - 1) x (h - 1) quads. Every potential hit
-/// goes to the filter, with the context the caller passes.
+/// of cast() goes to the filter, with the context the caller passes.
 class Sheets {
  public:
   Sheets(const std::vector<glm::vec3>& vertices, const std::vector<RTCGrid>& grids,
@@ -69,10 +69,9 @@ class Sheets {
     rtcSetSharedGeometryBuffer(mesh, RTC_BUFFER_TYPE_GRID, 0, RTC_FORMAT_GRID, grids.data(), 0,
                                sizeof(RTCGrid), grids.size());
     check(device, "rtcSetSharedGeometryBuffer");
-    if (filter) {
-      rtcSetGeometryIntersectFilterFunction(mesh, filter);
-      rtcSetGeometryOccludedFilterFunction(mesh, filter);
-    }
+    // The filter sees intersect queries only: occluded ones (blocked())
+    // stop at the first quad.
+    if (filter) rtcSetGeometryIntersectFilterFunction(mesh, filter);
     rtcCommitGeometry(mesh);
     rtcAttachGeometryByID(scene_, mesh, 0);
     rtcReleaseGeometry(mesh);
@@ -94,8 +93,7 @@ class Sheets {
     rtcIntersect1(scene_, &context, &rh);
   }
 
-  /// Whether the segment origin + t dir, t in [0, tfar], crosses a quad (a
-  /// scene without a filter).
+  /// Whether the segment origin + t dir, t in [0, tfar], crosses a quad.
   bool blocked(const glm::vec3& origin, const glm::vec3& dir, float tfar) const {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
@@ -148,10 +146,10 @@ struct Probe {
   bool close;
 };
 
-/// A feather's sheets as seen from its skin: its frame (origin at the root,
-/// z the skin normal, x the chord across the skin), its vertices in that
-/// frame, and a raster over (x, y) whose cells hold the quad over their
-/// centre (quad index + 1; 0 where there is none).
+/// A sheet (a side of a feather) as seen from its skin: its feather's frame
+/// (origin at the root, z the skin normal, x the chord across the skin), the
+/// boxes of its vertices in that frame and in the world, and where its
+/// raster over (x, y) lies in Buffers::cells.
 struct Layer {
   glm::vec3 origin{0.0f}, ex{0.0f}, ey{0.0f}, ez{0.0f};
   float x0 = 0.0f, y0 = 0.0f, inv_cell = 0.0f;
@@ -159,13 +157,6 @@ struct Layer {
   float xmin = 0.0f, xmax = 0.0f, ymin = 0.0f, ymax = 0.0f, hmin = 0.0f, hmax = 0.0f;
   glm::vec3 lo{0.0f}, hi{0.0f};  // world box of the vertices
   std::uint32_t first_cell = 0, cell_budget = 0, quads = 0;
-};
-
-/// Where a probe line meets a sheet: its side, rachis and barb parameters,
-/// and its height along the line from the probe.
-struct Meet {
-  int side;
-  float t, u, h;
 };
 
 /// A cell of a sheet's raster: the quad over it (quad index + 1; 0 for
@@ -185,7 +176,6 @@ struct Buffers {
   std::vector<Cell> cells;             // the layers' rasters
   std::vector<Cell> planes;            // build_sheet()'s scratch: a sheet's quads' planes
   std::vector<std::uint16_t> raster;   // build_sheet()'s scratch: the quad of each cell
-  std::vector<std::uint16_t> dilated;  // build_sheet()'s scratch
 };
 
 /// A probe line's direction in a sheet's frame, and its band of heights.
@@ -210,7 +200,7 @@ struct Solver {
   std::vector<std::uint8_t> present;  // whether feather i has the pose
   std::vector<glm::vec3> normals;     // skin normal of each feather at the pose
   std::vector<std::uint32_t> first_vertex;  // per feather and side: 2 * i + side
-  std::vector<Layer> layers;                // per feather
+  std::vector<Layer> layers;                // per sheet: 2 * i + side
   // Turns asked per feather, side and control barb ((2i + side) * 8 + k), in
   // radians: up (toward the skin normal) and down.
   std::vector<float> up, down;
@@ -412,30 +402,26 @@ struct Solver {
     }
     // A point of the sheet can lie in a cell whose centre is off it (along
     // its edges): every free cell beside a named one names that quad too
-    // (the first of left, right, below, above), and sheet_at() walks from
-    // it to the quad that holds the point.
-    buf.dilated.assign(raster, raster + std::size_t(w) * std::size_t(h));
+    // (the first of left, right, below, above), so that the sheet reaches
+    // half a cell past its edges.
+    Cell* out = &buf.cells[L.first_cell];
     for (int cy = 0; cy < h; ++cy)
       for (int cx = 0; cx < w; ++cx) {
         const std::size_t c = std::size_t(cy) * std::size_t(w) + std::size_t(cx);
-        if (raster[c] != 0) continue;
-        std::uint16_t q = 0;
-        if (cx > 0 && raster[c - 1] != 0) q = raster[c - 1];
-        else if (cx + 1 < w && raster[c + 1] != 0) q = raster[c + 1];
-        else if (cy > 0 && raster[c - std::size_t(w)] != 0) q = raster[c - std::size_t(w)];
-        else if (cy + 1 < h && raster[c + std::size_t(w)] != 0) q = raster[c + std::size_t(w)];
-        buf.dilated[c] = q;
+        std::uint16_t q = raster[c];
+        if (q == 0) {
+          if (cx > 0 && raster[c - 1] != 0) q = raster[c - 1];
+          else if (cx + 1 < w && raster[c + 1] != 0) q = raster[c + 1];
+          else if (cy > 0 && raster[c - std::size_t(w)] != 0) q = raster[c - std::size_t(w)];
+          else if (cy + 1 < h && raster[c + std::size_t(w)] != 0) q = raster[c + std::size_t(w)];
+        }
+        if (q == 0) {
+          out[c] = Cell{};
+        } else {
+          out[c] = buf.planes[q - 1u];
+          out[c].quad = q;
+        }
       }
-    Cell* out = &buf.cells[L.first_cell];
-    for (std::size_t c = 0; c < buf.dilated.size(); ++c) {
-      const std::uint16_t q = buf.dilated[c];
-      if (q == 0) {
-        out[c] = Cell{};
-      } else {
-        out[c] = buf.planes[q - 1u];
-        out[c].quad = q;
-      }
-    }
   }
 
   static float cross2(const glm::vec2& a, const glm::vec2& b) { return a.x * b.y - a.y * b.x; }
@@ -536,10 +522,11 @@ struct Solver {
   }
 
   /// Where the line p + h n meets a sheet at h in [lo, hi] (h along the
-  /// line from p; n and the band as line_to() put them): on the plane of the quad under p in the sheet's frame,
-  /// then again on the quad under that meeting, until the quad stays the
-  /// same (at most 4 steps). False where it does not, or meets it too
-  /// obliquely. On success, (x, y) is the meeting in the sheet's frame.
+  /// line from p; n and the band as line_to() gives them): on the plane of
+  /// the quad under p in the sheet's frame, then again on the quad under
+  /// that meeting, until the quad stays the same (at most 4 steps). False
+  /// where it does not. On success, h, the quad (its index in the sheet)
+  /// and the meeting (mx, my) in the sheet's frame.
   bool meet(std::uint32_t sheet, const Line& line, const glm::vec3& p, float& h, int& quad,
             float& mx, float& my) const {
     const Layer& L = layers[sheet];
@@ -688,10 +675,8 @@ struct Solver {
   }
 };
 
-
-/// The feathers whose world boxes come near a box: a uniform grid of cells
-/// of about the median box's size, each box entered in every cell it
-/// overlaps.
+/// The sheets whose world boxes come near a box: a uniform grid of cells of
+/// about the median box's size, each box entered in every cell it overlaps.
 class BoxGrid {
  public:
   void build(const std::vector<Layer>& layers) {
@@ -712,7 +697,7 @@ class BoxGrid {
     std::nth_element(sizes.begin(), sizes.begin() + std::ptrdiff_t(sizes.size() / 2), sizes.end());
     cell_ = std::max(sizes[sizes.size() / 2], 1e-30f);
     const glm::vec3 extent = hi - lo_;
-    // No more cells than a few per feather, whatever the spread.
+    // No more cells than a few per sheet, whatever the spread.
     const double most = 8.0 * double(sizes.size()) + 64.0;
     for (;;) {
       dims_ = glm::ivec3(glm::floor(extent / cell_)) + 1;
@@ -744,7 +729,7 @@ class BoxGrid {
     }
   }
 
-  /// Every feather whose box meets [lo, hi], in increasing index, into `out`.
+  /// Every sheet whose box meets [lo, hi], in increasing index, into `out`.
   void query(const std::vector<Layer>& layers, const glm::vec3& lo, const glm::vec3& hi,
              std::vector<std::uint32_t>& out) const {
     out.clear();
@@ -1053,10 +1038,6 @@ void pierce_filter(const RTCFilterFunctionNArguments* args) {
   if ((*c->ids)[f] != c->id) c->hits.push_back(f);
 }
 
-}  // namespace
-
-namespace {
-
 constexpr int kMeasureSegments = 4;
 constexpr int kMeasurePoints = kMeasureSegments + 1;
 
@@ -1129,50 +1110,64 @@ std::vector<ExpandedSample> expanded_vanes(const std::vector<Feather>& feathers,
   return samples;
 }
 
-}  // namespace
-
-std::size_t count_close_pairs(const std::vector<Feather>& feathers) {
-  if (feathers.empty()) return 0;
+/// The measures on one expansion of the vanes: the close pairs (when
+/// `pairs`, over every motion sample) and the covered skin points (when
+/// given, at the first sample).
+VaneMeasures measure(const std::vector<Feather>& feathers, bool pairs,
+                     const std::vector<glm::vec3>& points, const std::vector<glm::vec3>& normals,
+                     float reach) {
+  VaneMeasures out;
+  const bool cover = !points.empty() && points.size() == normals.size() && reach > 0.0f &&
+                     std::isfinite(reach);
+  if (feathers.empty() || (!pairs && !cover)) return out;
   std::vector<std::uint64_t> ids(feathers.size());
   for (std::size_t i = 0; i < feathers.size(); ++i) ids[i] = feathers[i].id;
-  std::size_t pairs = 0;
-  for (const ExpandedSample& smp : expanded_vanes(feathers, false)) {
+  const std::vector<ExpandedSample> samples = expanded_vanes(feathers, !pairs);
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    const ExpandedSample& smp = samples[k];
     if (smp.grids.empty()) continue;
-    Sheets sheets(smp.points, smp.grids, pierce_filter);
+    const Sheets sheets(smp.points, smp.grids, pierce_filter);
+    if (k == 0 && cover)
+      for (std::size_t i = 0; i < points.size(); ++i)
+        if (sheets.blocked(points[i], normals[i], reach)) ++out.covered;
+    if (!pairs) continue;
     PierceContext c;
     rtcInitIntersectContext(&c.base);
     c.owner = &smp.owner;
     c.ids = &ids;
     for (std::size_t b = 0; b < smp.barb_owner.size(); ++b) {
       c.id = ids[smp.barb_owner[b]];
-      for (int k = 0; k < kMeasureSegments; ++k) {
-        const glm::vec3& a = smp.points[b * kMeasurePoints + std::size_t(k)];
-        const glm::vec3 d = smp.points[b * kMeasurePoints + std::size_t(k) + 1] - a;
+      for (int j = 0; j < kMeasureSegments; ++j) {
+        const glm::vec3& a = smp.points[b * kMeasurePoints + std::size_t(j)];
+        const glm::vec3 d = smp.points[b * kMeasurePoints + std::size_t(j) + 1] - a;
         if (d == glm::vec3(0.0f)) continue;
         c.hits.clear();
         sheets.cast(c.base, a, d, 1.0f);
         std::sort(c.hits.begin(), c.hits.end());
         c.hits.erase(std::unique(c.hits.begin(), c.hits.end()), c.hits.end());
-        pairs += c.hits.size();
+        out.close_pairs += c.hits.size();
       }
     }
   }
-  return pairs;
+  return out;
+}
+
+}  // namespace
+
+std::size_t count_close_pairs(const std::vector<Feather>& feathers) {
+  return measure(feathers, true, {}, {}, 0.0f).close_pairs;
 }
 
 std::size_t count_covered(const std::vector<Feather>& feathers,
                           const std::vector<glm::vec3>& points,
                           const std::vector<glm::vec3>& normals, float reach) {
-  if (feathers.empty() || points.size() != normals.size() || !(reach > 0.0f) ||
-      !std::isfinite(reach))
-    return 0;
-  const std::vector<ExpandedSample> samples = expanded_vanes(feathers, true);
-  if (samples.empty() || samples[0].grids.empty()) return 0;
-  const Sheets sheets(samples[0].points, samples[0].grids, nullptr);
-  std::size_t covered = 0;
-  for (std::size_t i = 0; i < points.size(); ++i)
-    if (sheets.blocked(points[i], normals[i], reach)) ++covered;
-  return covered;
+  return measure(feathers, false, points, normals, reach).covered;
+}
+
+VaneMeasures measure_vanes(const std::vector<Feather>& feathers,
+                           const std::vector<glm::vec3>& points,
+                           const std::vector<glm::vec3>& normals, float reach) {
+  return measure(feathers, true, points, normals, reach);
 }
 
 FEATHERS_NAMESPACE_END

@@ -593,9 +593,7 @@ FrameStats Generator::write_frame(int frame) const {
       }
   st.seconds_barbs = lap(clock);
 
-  // Interpenetration, over the feathers of every system together; then the
-  // barb solver again on the feathers it turned, so that the skin has the
-  // last word.
+  // Interpenetration, over the feathers of every system together.
   if (solvers.interpenetration || options_.measure) {
     std::vector<Feather> all;
     for (const auto& system_feathers : feathers)
@@ -618,19 +616,21 @@ FrameStats Generator::write_frame(int frame) const {
         if (k == 0) inside_last[std::size_t(&f - all.data())] = bs.inside_after;
       };
     lap(clock);
-    // The skin's vertices, and how far above them a vane still covers them.
+    // The measures on the vanes: close pairs, and the skin's vertices that
+    // a vane covers within the longest rachis.
     float longest = 0.0f;
-    for (const Feather& f : all)
-      if (!f.poses.empty())
-        longest = std::max(longest, glm::length(f.poses[0].rachis[3] - f.poses[0].rachis[0]));
-    auto covered = [&](const std::vector<Feather>& v) {
+    if (options_.measure)
+      for (const Feather& f : all)
+        if (!f.poses.empty())
+          longest = std::max(longest, glm::length(f.poses[0].rachis[3] - f.poses[0].rachis[0]));
+    auto measure = [&](const std::vector<Feather>& v, long long& pairs, double& covered) {
       const std::vector<glm::vec3>& points = sample_points[0];
-      if (points.empty()) return 0.0;
-      return double(count_covered(v, points, sample_normals[0], longest)) / double(points.size());
+      const VaneMeasures m = measure_vanes(v, points, sample_normals[0], longest);
+      pairs = (long long)m.close_pairs;
+      covered = points.empty() ? 0.0 : double(m.covered) / double(points.size());
     };
     if (options_.measure) {
-      st.close_pairs_before = (long long)count_close_pairs(all);
-      st.skin_covered_before = covered(all);
+      measure(all, st.close_pairs_before, st.skin_covered_before);
       st.seconds_measure += lap(clock);
     }
     if (solvers.interpenetration) {
@@ -652,8 +652,7 @@ FrameStats Generator::write_frame(int frame) const {
       all.clear();
       for (const auto& system_feathers : feathers)
         all.insert(all.end(), system_feathers.begin(), system_feathers.end());
-      st.close_pairs_after = (long long)count_close_pairs(all);
-      st.skin_covered_after = covered(all);
+      measure(all, st.close_pairs_after, st.skin_covered_after);
       st.seconds_measure += lap(clock);
     }
   }

@@ -176,5 +176,15 @@ std::size_t count_covered(const std::vector<Feather>& feathers,
                           const std::vector<glm::vec3>& points,
                           const std::vector<glm::vec3>& normals, float reach);
 
+struct VaneMeasures {
+  std::size_t close_pairs = 0;  ///< count_close_pairs()
+  std::size_t covered = 0;      ///< count_covered()
+};
+
+/// count_close_pairs() and count_covered() on one expansion of the vanes.
+VaneMeasures measure_vanes(const std::vector<Feather>& feathers,
+                           const std::vector<glm::vec3>& points,
+                           const std::vector<glm::vec3>& normals, float reach);
+
 FEATHERS_NAMESPACE_END
 }  // namespace feathers

@@ -59,8 +59,9 @@ struct RibgenOptions {
   std::string shadow_folder;
   /// When set, written as Option "searchpath" "string shader" [...].
   std::string shader_searchpath;
-  /// Also measure, for FrameStats: close pairs of expanded barbs
-  /// (close_pairs_before/after) and max_rachis_turn_deg. Costly on large frames.
+  /// Also measure, for FrameStats: close pairs of expanded barbs and the
+  /// skin they cover (close_pairs_*, skin_covered_*), and the turn, twist
+  /// and crease measures since the last frame. Costly on large frames.
   bool measure = false;
   /// With measure: the turn, twist and crease measures count only the
   /// follicles whose root on the rest shape lies in the box [region_lo,
