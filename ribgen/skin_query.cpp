@@ -290,6 +290,18 @@ void SkinQuery::Impl::build_bvh() {
   check(device, "rtcCommitScene");
 }
 
+namespace {
+
+/// The radius a point query keeps around a triangle found at squared
+/// distance d2: a relative 1e-6 and `slack` more, rounded up to a float, so
+/// that no triangle as near is culled.
+float search_radius(double d2, double slack) {
+  const double radius = std::sqrt(d2) * (1.0 + 1e-6) + slack;
+  return std::nextafter(float(radius), std::numeric_limits<float>::infinity());
+}
+
+}  // namespace
+
 SkinQuery::Impl::Result SkinQuery::Impl::query(const glm::vec3& p, int hint) const {
   if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
     throw std::invalid_argument("SkinQuery: a non-finite query point");
@@ -321,8 +333,7 @@ SkinQuery::Impl::Result SkinQuery::Impl::query(const glm::vec3& p, int hint) con
     const glm::dvec3 d = state.p - r.c.point;
     r.d2 = glm::dot(d, d);
     r.triangle = hint;
-    const double radius = std::sqrt(r.d2) * (1.0 + 1e-6) + state.slack;
-    q.radius = std::nextafter(float(radius), std::numeric_limits<float>::infinity());
+    q.radius = search_radius(r.d2, state.slack);
   }
   RTCPointQueryContext context;
   rtcInitPointQueryContext(&context);
@@ -338,8 +349,7 @@ SkinQuery::Impl::Result SkinQuery::Impl::query(const glm::vec3& p, int hint) con
       res->c = c;
       res->d2 = d2;
       res->triangle = t;
-      const double radius = std::sqrt(d2) * (1.0 + 1e-6) + s->slack;
-      const float rf = std::nextafter(float(radius), std::numeric_limits<float>::infinity());
+      const float rf = search_radius(d2, s->slack);
       if (rf < args->query->radius) {
         args->query->radius = rf;
         return true;

@@ -281,6 +281,32 @@ TEST(SkinQuery, SameAnswersFromEveryBvhAndFourThreads) {
     for (std::size_t i = 0; i < pts.size(); ++i) ASSERT_TRUE(same(serial[i], a[i])) << i;
 }
 
+TEST(SkinQuery, AHintChangesNoAnswer) {
+  // Whatever the hint (the nearest triangle, a far one, one at a tie, none,
+  // or out of range), the answer is the unhinted one, bit for bit.
+  const Mesh m = grid_cube(1.0f, 6);
+  const SkinQuery q = make_query(m);
+  std::mt19937 rng(23);
+  std::vector<glm::vec3> pts = sample_points(rng, 1.0f, 2000);
+  pts.push_back(glm::vec3(0.0f));  // six faces tie
+  pts.push_back({0.5f, 0.5f, 0.0f});
+  const int triangles = int(m.triangles.size());
+  std::uniform_int_distribution<int> any(0, triangles - 1);
+  for (const glm::vec3& p : pts) {
+    bool in = false;
+    const ClosestHit h = q.closest(p, in);
+    for (const int hint : {h.triangle, any(rng), 0, triangles - 1, -1, triangles, -7}) {
+      bool hin = !in;
+      const ClosestHit g = q.closest(p, hin, hint);
+      ASSERT_EQ(hin, in) << hint;
+      ASSERT_EQ(g.triangle, h.triangle) << hint;
+      ASSERT_EQ(std::memcmp(&g.point, &h.point, sizeof(glm::vec3)), 0) << hint;
+      ASSERT_EQ(std::memcmp(&g.normal, &h.normal, sizeof(glm::vec3)), 0) << hint;
+      ASSERT_EQ(std::memcmp(&g.distance, &h.distance, sizeof(float)), 0) << hint;
+    }
+  }
+}
+
 TEST(SkinQuery, RefitMatchesAFreshBuild) {
   const Mesh m = uv_sphere(1.0f, 40, 20);
   SkinQuery q = make_query(m);
