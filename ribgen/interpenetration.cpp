@@ -255,8 +255,9 @@ struct Solver {
         nc += layers[sheet].cell_budget;
       }
     }
-    buf.local.assign(nv, glm::vec3(0.0f));
-    buf.cells.assign(nc, Cell{});
+    // Every vertex and every cell of a raster is written before it is read.
+    buf.local.resize(nv);
+    buf.cells.resize(nc);
   }
 
   /// The sheets' vertices of the current control barbs, and their layers:
@@ -379,10 +380,10 @@ struct Solver {
       const glm::vec2 lo = glm::min(glm::min(c[0], c[1]), glm::min(c[2], c[3]));
       const glm::vec2 hi = glm::max(glm::max(c[0], c[1]), glm::max(c[2], c[3]));
       // Cells whose centre x0 + (cx + 1/2) cell lies in [lo, hi].
-      const int cx0 = std::max(0, int(std::ceil((lo.x - L.x0) * L.inv_cell - 0.5f)));
-      const int cx1 = std::min(w - 1, int(std::floor((hi.x - L.x0) * L.inv_cell - 0.5f)));
-      const int cy0 = std::max(0, int(std::ceil((lo.y - L.y0) * L.inv_cell - 0.5f)));
-      const int cy1 = std::min(h - 1, int(std::floor((hi.y - L.y0) * L.inv_cell - 0.5f)));
+      const int cx0 = ceil_in((lo.x - L.x0) * L.inv_cell - 0.5f, 0, w);
+      const int cx1 = floor_in((hi.x - L.x0) * L.inv_cell - 0.5f, -1, w - 1);
+      const int cy0 = ceil_in((lo.y - L.y0) * L.inv_cell - 0.5f, 0, h);
+      const int cy1 = floor_in((hi.y - L.y0) * L.inv_cell - 0.5f, -1, h - 1);
       bool any = false;
       for (int cy = cy0; cy <= cy1; ++cy)
         for (int cx = cx0; cx <= cx1; ++cx) {
@@ -425,6 +426,21 @@ struct Solver {
   }
 
   static float cross2(const glm::vec2& a, const glm::vec2& b) { return a.x * b.y - a.y * b.x; }
+
+  /// floor(v) and ceil(v) clamped to [lo, hi], without a libm call (v
+  /// finite or not).
+  static int floor_in(float v, int lo, int hi) {
+    if (!(v > float(lo))) return lo;
+    if (!(v < float(hi))) return hi;
+    const int i = int(v);
+    return float(i) > v ? i - 1 : i;
+  }
+  static int ceil_in(float v, int lo, int hi) {
+    if (!(v > float(lo))) return lo;
+    if (!(v < float(hi))) return hi;
+    const int i = int(v);
+    return float(i) < v ? i + 1 : i;
+  }
 
   static bool in_triangle(const glm::vec2& p, const glm::vec2& a, const glm::vec2& b,
                           const glm::vec2& c) {
@@ -772,6 +788,44 @@ class BoxGrid {
   std::vector<std::uint32_t> start_, fill_, entries_;
 };
 
+/// Bits 0..9 of v spread to every third bit.
+std::uint32_t spread_bits(std::uint32_t v) {
+  v &= 0x3FFu;
+  v = (v | (v << 16)) & 0x030000FFu;
+  v = (v | (v << 8)) & 0x0300F00Fu;
+  v = (v | (v << 4)) & 0x030C30C3u;
+  v = (v | (v << 2)) & 0x09249249u;
+  return v;
+}
+
+/// Each feather's place on a Morton curve through the box of the roots at
+/// their first motion sample (1024 steps a side; 0 without a pose or a
+/// finite root).
+std::vector<std::uint32_t> morton_keys(const std::vector<Feather>& feathers) {
+  glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+  auto usable = [](const Feather& f) {
+    if (f.poses.empty()) return false;
+    const glm::vec3& r = f.poses.front().rachis[0];
+    return std::isfinite(r.x) && std::isfinite(r.y) && std::isfinite(r.z);
+  };
+  for (const Feather& f : feathers)
+    if (usable(f)) {
+      lo = glm::min(lo, f.poses.front().rachis[0]);
+      hi = glm::max(hi, f.poses.front().rachis[0]);
+    }
+  std::vector<std::uint32_t> keys(feathers.size(), 0u);
+  const float extent = std::max(hi.x - lo.x, std::max(hi.y - lo.y, hi.z - lo.z));
+  if (!(extent > 0.0f) || !std::isfinite(extent)) return keys;
+  const float scale = 1023.0f / extent;
+  for (std::size_t i = 0; i < feathers.size(); ++i) {
+    if (!usable(feathers[i])) continue;
+    const glm::vec3 q = glm::clamp((feathers[i].poses.front().rachis[0] - lo) * scale, 0.0f, 1023.0f);
+    keys[i] = spread_bits(std::uint32_t(q.x)) | (spread_bits(std::uint32_t(q.y)) << 1) |
+              (spread_bits(std::uint32_t(q.z)) << 2);
+  }
+  return keys;
+}
+
 }  // namespace
 
 float median_control_barb_length(const std::vector<Feather>& feathers) {
@@ -816,10 +870,15 @@ InterpenetrationStats resolve_interpenetration(std::vector<Feather>& feathers,
   s.feathers = &feathers;
   s.gap = gap;
   s.reach = reach;
-  // The canonical order, by id, so that nothing depends on the input order.
+  // A canonical order, so that nothing depends on the input order: along a
+  // Morton curve through the roots, then by id. Neighbours come close
+  // together, so that the sheets one feather meets are mostly still in
+  // cache for the next.
   s.order.resize(feathers.size());
   std::iota(s.order.begin(), s.order.end(), 0u);
+  const std::vector<std::uint32_t> keys = morton_keys(feathers);
   std::stable_sort(s.order.begin(), s.order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    if (keys[a] != keys[b]) return keys[a] < keys[b];
     return feathers[a].id < feathers[b].id;
   });
   const std::size_t n = s.order.size();
