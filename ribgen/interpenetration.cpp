@@ -522,6 +522,34 @@ struct Solver {
              std::max(az, bz) + radius < L.hmin || std::min(az, bz) - radius > L.hmax);
   }
 
+  /// may_meet() of a whole feather's groups of probes at once, spheres of
+  /// centres (x, y, z) and radii r, along the line's direction over its
+  /// band: pass[g] for each (the same test, its centre first taken into the
+  /// sheet's frame).
+  void may_meet_groups(std::uint32_t sheet, const Line& line, const std::vector<float>& x,
+                       const std::vector<float>& y, const std::vector<float>& z,
+                       const std::vector<float>& r, std::vector<std::uint8_t>& pass) const {
+    const Layer& L = layers[sheet];
+    const float ox = L.origin.x, oy = L.origin.y, oz = L.origin.z;
+    const glm::vec3 u = L.ex, v = L.ey, w = L.ez;
+    const float lo = line.lo, hi = line.hi;
+    const float x_lo = std::min(lo * line.dx, hi * line.dx), x_hi = std::max(lo * line.dx, hi * line.dx);
+    const float y_lo = std::min(lo * line.dy, hi * line.dy), y_hi = std::max(lo * line.dy, hi * line.dy);
+    const float z_lo = std::min(lo * line.dz, hi * line.dz), z_hi = std::max(lo * line.dz, hi * line.dz);
+    const std::size_t n = x.size();
+    for (std::size_t g = 0; g < n; ++g) {
+      const float dx = x[g] - ox, dy = y[g] - oy, dz = z[g] - oz;
+      const float cx = dx * u.x + dy * u.y + dz * u.z;
+      const float cy = dx * v.x + dy * v.y + dz * v.z;
+      const float cz = dx * w.x + dy * w.y + dz * w.z;
+      const float rg = r[g];
+      const bool off = (cx + x_hi + rg < L.xmin) | (cx + x_lo - rg > L.xmax) |
+                       (cy + y_hi + rg < L.ymin) | (cy + y_lo - rg > L.ymax) |
+                       (cz + z_hi + rg < L.hmin) | (cz + z_lo - rg > L.hmax);
+      pass[g] = std::uint8_t(!off);
+    }
+  }
+
   /// The direction n of a feather's probe lines in a sheet's frame, and the
   /// band [lo, hi] of heights along them where a meeting counts; false when
   /// n is too oblique to the sheet for any to.
@@ -924,6 +952,10 @@ InterpenetrationStats resolve_interpenetration(std::vector<Feather>& feathers,
     float radius;
   };
   std::vector<ProbeGroup> groups;
+  // The groups' spheres as columns, for the test of a whole feather's
+  // groups against a sheet at once, and which of them pass it.
+  std::vector<float> group_x, group_y, group_z, group_r;
+  std::vector<std::uint8_t> group_pass;
   BoxGrid grid;
   const float r = gap + reach;  // each probe line runs from p - r n to p + r n
   for (s.pose = 0; s.pose < max_poses; ++s.pose) {
@@ -995,6 +1027,17 @@ InterpenetrationStats resolve_interpenetration(std::vector<Feather>& feathers,
           lo = glm::min(lo, q);
           hi = glm::max(hi, q);
         }
+        group_x.resize(groups.size());
+        group_y.resize(groups.size());
+        group_z.resize(groups.size());
+        group_r.resize(groups.size());
+        group_pass.resize(groups.size());
+        for (std::size_t gi = 0; gi < groups.size(); ++gi) {
+          group_x[gi] = groups[gi].centre.x;
+          group_y[gi] = groups[gi].centre.y;
+          group_z[gi] = groups[gi].centre.z;
+          group_r[gi] = groups[gi].radius;
+        }
         const glm::vec3 centre = 0.5f * (lo + hi);
         const float radius = 0.5f * glm::length(hi - lo);
         const glm::vec3 pad = r * glm::abs(normal);
@@ -1014,8 +1057,10 @@ InterpenetrationStats resolve_interpenetration(std::vector<Feather>& feathers,
           Line line;
           if (!s.line_to(a, normal, band_lo, band_hi, line)) continue;
           if (!s.may_meet(a, centre, radius, normal, band_lo, band_hi)) continue;
-          for (const ProbeGroup& g : groups) {
-            if (!s.may_meet(a, g.centre, g.radius, normal, band_lo, band_hi)) continue;
+          s.may_meet_groups(a, line, group_x, group_y, group_z, group_r, group_pass);
+          for (std::size_t gi = 0; gi < groups.size(); ++gi) {
+            if (!group_pass[gi]) continue;
+            const ProbeGroup& g = groups[gi];
             for (std::uint32_t k = g.from; k < g.to; ++k) {
               float h, mx, my, t, u;
               int q;
