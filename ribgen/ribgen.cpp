@@ -14,6 +14,7 @@
 #include "feathers/pattern_tools.h"
 #include "feathers/payload.h"
 #include "feathers/rib_writer.h"
+#include "feathers/scratch.h"
 #include "feathers/shading_passes.h"
 
 #include <glm/geometric.hpp>
@@ -198,8 +199,26 @@ std::string executable_folder() {
   return slash == std::string::npos ? std::string(".") : p.substr(0, slash);
 }
 
+namespace {
+
+/// The skin queries of the motion samples of the last frame a thread wrote,
+/// and the generator they belong to: the next frame of the same mesh refits
+/// them (SkinQuery::refit: the same answers as new ones) instead of
+/// building its topology and hierarchy again.
+struct KeptSkins {
+  std::uint64_t key = 0;
+  std::vector<SkinQuery> skins;
+};
+
+std::uint64_t next_skin_key() {
+  static std::atomic<std::uint64_t> next{1};
+  return next.fetch_add(1);
+}
+
+}  // namespace
+
 Generator::Generator(const Groom& groom, const RibgenOptions& options)
-    : groom_(groom), options_(options) {
+    : groom_(groom), options_(options), skin_key_(next_skin_key()) {
   if (!groom_.obj_sequence.empty())
     cache_ = AnimationCache::obj_sequence(groom_.obj_sequence, groom_.rest_frame);
   else
@@ -565,10 +584,23 @@ FrameStats Generator::write_frame(int frame) const {
   }
 
   // The barb solver: control barbs outside the skin of their own sample.
-  std::vector<SkinQuery> skins;
-  if (solvers.barbs)
-    for (std::size_t k = 0; k < times.size(); ++k)
-      skins.emplace_back(mesh, sample_points[k], sample_normals[k]);
+  ScratchLease<KeptSkins> kept;
+  std::vector<SkinQuery>& skins = kept.get().skins;
+  if (solvers.barbs) {
+    if (kept.get().key != skin_key_ || skins.size() != times.size()) {
+      kept.get().key = 0;  // until they are all built
+      skins.clear();
+      for (std::size_t k = 0; k < times.size(); ++k)
+        skins.emplace_back(mesh, sample_points[k], sample_normals[k]);
+      kept.get().key = skin_key_;
+    } else {
+      for (std::size_t k = 0; k < times.size(); ++k) {
+        kept.get().key = 0;  // a refit that throws leaves them unusable
+        skins[k].refit(sample_points[k], sample_normals[k]);
+      }
+      kept.get().key = skin_key_;
+    }
+  }
   // Solves one feather; returns the CVs inside the skin before and after.
   auto solve_skin = [&](Feather& f) {
     std::pair<std::size_t, std::size_t> inside{0, 0};

@@ -280,6 +280,38 @@ TEST(RibgenSolvers, BarbsEndOutsideTheSkin) {
   EXPECT_NE(read(out.path / "bird.0003.0_0.rib"), read(off.path / "bird.0003.0_0.rib"));
 }
 
+// A thread keeps its skin queries from one frame to the next and refits
+// them: a frame written after another is the one a fresh generator writes,
+// and a second generator on the same thread does not take the first's.
+TEST(RibgenSolvers, KeptSkinsAnswerAsNewOnes) {
+  Groom groom = read_groom(kBird);
+  TempDir a, b;
+  Generator ga(groom, options_for(a.path));
+  ga.simulate(1, 4);
+  ga.write_frame(2);
+  const FrameStats sa = ga.write_frame(4);
+  Generator gb(groom, options_for(b.path));
+  gb.simulate(1, 4);
+  const FrameStats sb = gb.write_frame(4);
+  EXPECT_GT(sb.cvs_inside_skin_before, 0u) << "the barb solver has work on frame 4";
+  EXPECT_EQ(sa.cvs_inside_skin_before, sb.cvs_inside_skin_before);
+  // The same files, but for the folder they name.
+  auto text = [](const fs::path& dir, const std::string& n) {
+    std::string t = read(dir / n);
+    const std::string from = dir.string();
+    for (std::size_t at = t.find(from); at != std::string::npos; at = t.find(from, at))
+      t.replace(at, from.size(), "OUT");
+    return t;
+  };
+  std::size_t compared = 0;
+  for (const std::string& n : files_in(b.path)) {
+    if (n.rfind("bird.0004", 0) != 0) continue;
+    EXPECT_EQ(text(a.path, n), text(b.path, n)) << n;
+    ++compared;
+  }
+  EXPECT_GT(compared, 2u);
+}
+
 TEST(RibgenSolvers, DynamicsStatesLetFramesBeWrittenLaterAndAlone) {
   Groom groom = read_groom(kTiny);
   groom.solvers.dynamics.enabled = true;

@@ -186,6 +186,9 @@ class Generator {
   std::vector<SkinFrame> rest_frames_;
   std::unique_ptr<AnimationCache> cache_;
   std::vector<System> systems_;
+  /// This generator's own number (none shares it), which the skin queries
+  /// a thread keeps from one frame to the next are kept under.
+  std::uint64_t skin_key_ = 0;
 };
 
 /// The folder of the running executable.
