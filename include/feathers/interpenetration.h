@@ -89,9 +89,12 @@
 // The result depends only on the feathers' geometry and ids: the same for
 // any permutation of the input vector and any thread count (each lift is a
 // maximum over crossings, whatever order they are found in), and
-// reproducible bit for bit. The large arrays (the sheets' vertices, planes
-// and rasters) are kept per thread from one call to the next, so that the
-// frames after the first reuse their memory.
+// reproducible bit for bit. The feathers are visited along a Morton curve
+// through their roots (then by id), so that the sheets one feather meets are
+// mostly still in cache for the next; the lifts, being maxima, do not depend
+// on that order. The large arrays (the sheets' vertices, planes and rasters)
+// are kept per thread from one call to the next, so that the frames after
+// the first reuse their memory.
 #pragma once
 
 #include "feathers/feather.h"
