@@ -508,45 +508,50 @@ struct Solver {
     t = ts[row] + dr * (ts[row + 1] - ts[row]);
   }
 
-  /// Whether a line through a point within `radius` of c, along n, can
-  /// meet a sheet at heights [lo, hi] along it from that point.
-  bool may_meet(std::uint32_t sheet, const glm::vec3& c, float radius, const glm::vec3& n, float lo,
-                float hi) const {
+  /// Where a line's band reaches from its point, along each axis of a
+  /// sheet's frame.
+  struct Span {
+    float x_lo, x_hi, y_lo, y_hi, z_lo, z_hi;
+  };
+  static Span span_of(const Line& line) {
+    const float lo = line.lo, hi = line.hi;
+    return {std::min(lo * line.dx, hi * line.dx), std::max(lo * line.dx, hi * line.dx),
+            std::min(lo * line.dy, hi * line.dy), std::max(lo * line.dy, hi * line.dy),
+            std::min(lo * line.dz, hi * line.dz), std::max(lo * line.dz, hi * line.dz)};
+  }
+
+  /// Whether the lines of a sphere (centre (x, y, z) in a sheet's frame,
+  /// radius r) over their band can reach the box of the sheet's vertices.
+  static bool sphere_may_meet(const Layer& L, const Span& b, float x, float y, float z, float r) {
+    return !((x + b.x_hi + r < L.xmin) | (x + b.x_lo - r > L.xmax) | (y + b.y_hi + r < L.ymin) |
+             (y + b.y_lo - r > L.ymax) | (z + b.z_hi + r < L.hmin) | (z + b.z_lo - r > L.hmax));
+  }
+
+  /// Whether a line through a point within `radius` of c (in the world),
+  /// along the direction and over the band line_to() gave for the sheet,
+  /// can meet it.
+  bool may_meet(std::uint32_t sheet, const Line& line, const glm::vec3& c, float radius) const {
     const Layer& L = layers[sheet];
-    if (L.w == 0) return false;
-    const glm::vec3 a = c + lo * n - L.origin, b = c + hi * n - L.origin;
-    const float ax = glm::dot(a, L.ex), ay = glm::dot(a, L.ey), az = glm::dot(a, L.ez);
-    const float bx = glm::dot(b, L.ex), by = glm::dot(b, L.ey), bz = glm::dot(b, L.ez);
-    return !(std::max(ax, bx) + radius < L.xmin || std::min(ax, bx) - radius > L.xmax ||
-             std::max(ay, by) + radius < L.ymin || std::min(ay, by) - radius > L.ymax ||
-             std::max(az, bz) + radius < L.hmin || std::min(az, bz) - radius > L.hmax);
+    const glm::vec3 d = c - L.origin;
+    return sphere_may_meet(L, span_of(line), glm::dot(d, L.ex), glm::dot(d, L.ey),
+                           glm::dot(d, L.ez), radius);
   }
 
   /// may_meet() of a whole feather's groups of probes at once, spheres of
-  /// centres (x, y, z) and radii r, along the line's direction over its
-  /// band: pass[g] for each (the same test, its centre first taken into the
-  /// sheet's frame).
+  /// centres (x, y, z) and radii r: pass[g] for each.
   void may_meet_groups(std::uint32_t sheet, const Line& line, const std::vector<float>& x,
                        const std::vector<float>& y, const std::vector<float>& z,
                        const std::vector<float>& r, std::vector<std::uint8_t>& pass) const {
     const Layer& L = layers[sheet];
     const float ox = L.origin.x, oy = L.origin.y, oz = L.origin.z;
     const glm::vec3 u = L.ex, v = L.ey, w = L.ez;
-    const float lo = line.lo, hi = line.hi;
-    const float x_lo = std::min(lo * line.dx, hi * line.dx), x_hi = std::max(lo * line.dx, hi * line.dx);
-    const float y_lo = std::min(lo * line.dy, hi * line.dy), y_hi = std::max(lo * line.dy, hi * line.dy);
-    const float z_lo = std::min(lo * line.dz, hi * line.dz), z_hi = std::max(lo * line.dz, hi * line.dz);
+    const Span b = span_of(line);
     const std::size_t n = x.size();
     for (std::size_t g = 0; g < n; ++g) {
       const float dx = x[g] - ox, dy = y[g] - oy, dz = z[g] - oz;
-      const float cx = dx * u.x + dy * u.y + dz * u.z;
-      const float cy = dx * v.x + dy * v.y + dz * v.z;
-      const float cz = dx * w.x + dy * w.y + dz * w.z;
-      const float rg = r[g];
-      const bool off = (cx + x_hi + rg < L.xmin) | (cx + x_lo - rg > L.xmax) |
-                       (cy + y_hi + rg < L.ymin) | (cy + y_lo - rg > L.ymax) |
-                       (cz + z_hi + rg < L.hmin) | (cz + z_lo - rg > L.hmax);
-      pass[g] = std::uint8_t(!off);
+      pass[g] = std::uint8_t(sphere_may_meet(L, b, dx * u.x + dy * u.y + dz * u.z,
+                                             dx * v.x + dy * v.y + dz * v.z,
+                                             dx * w.x + dy * w.y + dz * w.z, r[g]));
     }
   }
 
@@ -1056,7 +1061,7 @@ InterpenetrationStats resolve_interpenetration(std::vector<Feather>& feathers,
           const float band_lo = upward ? -gap : -reach, band_hi = upward ? reach : gap;
           Line line;
           if (!s.line_to(a, normal, band_lo, band_hi, line)) continue;
-          if (!s.may_meet(a, centre, radius, normal, band_lo, band_hi)) continue;
+          if (!s.may_meet(a, line, centre, radius)) continue;
           s.may_meet_groups(a, line, group_x, group_y, group_z, group_r, group_pass);
           for (std::size_t gi = 0; gi < groups.size(); ++gi) {
             if (!group_pass[gi]) continue;
