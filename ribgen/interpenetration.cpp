@@ -178,9 +178,12 @@ struct Buffers {
   std::vector<std::uint16_t> raster;   // build_sheet()'s scratch: the quad of each cell
 };
 
-/// A probe line's direction in a sheet's frame, and its band of heights.
+/// A probe line's direction in a sheet's frame, its band of heights, and
+/// how far the band reaches from the line's point along each of the frame's
+/// axes.
 struct Line {
   float dx = 0.0f, dy = 0.0f, dz = 0.0f, lo = 0.0f, hi = 0.0f;
+  float x_lo = 0.0f, x_hi = 0.0f, y_lo = 0.0f, y_hi = 0.0f, z_lo = 0.0f, z_hi = 0.0f;
 };
 
 struct Solver {
@@ -508,23 +511,12 @@ struct Solver {
     t = ts[row] + dr * (ts[row + 1] - ts[row]);
   }
 
-  /// Where a line's band reaches from its point, along each axis of a
-  /// sheet's frame.
-  struct Span {
-    float x_lo, x_hi, y_lo, y_hi, z_lo, z_hi;
-  };
-  static Span span_of(const Line& line) {
-    const float lo = line.lo, hi = line.hi;
-    return {std::min(lo * line.dx, hi * line.dx), std::max(lo * line.dx, hi * line.dx),
-            std::min(lo * line.dy, hi * line.dy), std::max(lo * line.dy, hi * line.dy),
-            std::min(lo * line.dz, hi * line.dz), std::max(lo * line.dz, hi * line.dz)};
-  }
-
   /// Whether the lines of a sphere (centre (x, y, z) in a sheet's frame,
-  /// radius r) over their band can reach the box of the sheet's vertices.
-  static bool sphere_may_meet(const Layer& L, const Span& b, float x, float y, float z, float r) {
-    return !((x + b.x_hi + r < L.xmin) | (x + b.x_lo - r > L.xmax) | (y + b.y_hi + r < L.ymin) |
-             (y + b.y_lo - r > L.ymax) | (z + b.z_hi + r < L.hmin) | (z + b.z_lo - r > L.hmax));
+  /// radius r; 0 for a point), along l over its band, can reach the box of
+  /// the sheet's vertices.
+  static bool sphere_may_meet(const Layer& L, const Line& l, float x, float y, float z, float r) {
+    return !((x + l.x_hi + r < L.xmin) | (x + l.x_lo - r > L.xmax) | (y + l.y_hi + r < L.ymin) |
+             (y + l.y_lo - r > L.ymax) | (z + l.z_hi + r < L.hmin) | (z + l.z_lo - r > L.hmax));
   }
 
   /// Whether a line through a point within `radius` of c (in the world),
@@ -533,8 +525,8 @@ struct Solver {
   bool may_meet(std::uint32_t sheet, const Line& line, const glm::vec3& c, float radius) const {
     const Layer& L = layers[sheet];
     const glm::vec3 d = c - L.origin;
-    return sphere_may_meet(L, span_of(line), glm::dot(d, L.ex), glm::dot(d, L.ey),
-                           glm::dot(d, L.ez), radius);
+    return sphere_may_meet(L, line, glm::dot(d, L.ex), glm::dot(d, L.ey), glm::dot(d, L.ez),
+                           radius);
   }
 
   /// may_meet() of a whole feather's groups of probes at once, spheres of
@@ -545,11 +537,10 @@ struct Solver {
     const Layer& L = layers[sheet];
     const float ox = L.origin.x, oy = L.origin.y, oz = L.origin.z;
     const glm::vec3 u = L.ex, v = L.ey, w = L.ez;
-    const Span b = span_of(line);
     const std::size_t n = x.size();
     for (std::size_t g = 0; g < n; ++g) {
       const float dx = x[g] - ox, dy = y[g] - oy, dz = z[g] - oz;
-      pass[g] = std::uint8_t(sphere_may_meet(L, b, dx * u.x + dy * u.y + dz * u.z,
+      pass[g] = std::uint8_t(sphere_may_meet(L, line, dx * u.x + dy * u.y + dz * u.z,
                                              dx * v.x + dy * v.y + dz * v.z,
                                              dx * w.x + dy * w.y + dz * w.z, r[g]));
     }
@@ -567,6 +558,12 @@ struct Solver {
     line.dy = glm::dot(n, L.ey);
     line.lo = lo;
     line.hi = hi;
+    line.x_lo = std::min(lo * line.dx, hi * line.dx);
+    line.x_hi = std::max(lo * line.dx, hi * line.dx);
+    line.y_lo = std::min(lo * line.dy, hi * line.dy);
+    line.y_hi = std::max(lo * line.dy, hi * line.dy);
+    line.z_lo = std::min(lo * line.dz, hi * line.dz);
+    line.z_hi = std::max(lo * line.dz, hi * line.dz);
     return true;
   }
 
@@ -583,13 +580,7 @@ struct Solver {
     const glm::vec3 d = p - L.origin;
     const float x = glm::dot(d, L.ex), y = glm::dot(d, L.ey), z = glm::dot(d, L.ez);
     // The line over [lo, hi] stays in a box: reject it off the sheet's.
-    {
-      const float x0 = x + lo * dx, x1 = x + hi * dx, y0 = y + lo * dy, y1 = y + hi * dy;
-      const float z0 = z + lo * dz, z1 = z + hi * dz;
-      if (std::max(x0, x1) < L.xmin || std::min(x0, x1) > L.xmax || std::max(y0, y1) < L.ymin ||
-          std::min(y0, y1) > L.ymax || std::max(z0, z1) < L.hmin || std::min(z0, z1) > L.hmax)
-        return false;
-    }
+    if (!sphere_may_meet(L, line, x, y, z, 0.0f)) return false;
     int index = cell_index(L, x, y);
     const Cell* c = cell_at(L, index);
     if (!c) {

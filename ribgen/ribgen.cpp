@@ -587,19 +587,15 @@ FrameStats Generator::write_frame(int frame) const {
   ScratchLease<KeptSkins> kept;
   std::vector<SkinQuery>& skins = kept.get().skins;
   if (solvers.barbs) {
-    if (kept.get().key != skin_key_ || skins.size() != times.size()) {
-      kept.get().key = 0;  // until they are all built
-      skins.clear();
-      for (std::size_t k = 0; k < times.size(); ++k)
-        skins.emplace_back(mesh, sample_points[k], sample_normals[k]);
-      kept.get().key = skin_key_;
-    } else {
-      for (std::size_t k = 0; k < times.size(); ++k) {
-        kept.get().key = 0;  // a refit that throws leaves them unusable
+    const bool refit = kept.get().key == skin_key_ && skins.size() == times.size();
+    kept.get().key = 0;  // none is usable until all are built or refit (either may throw)
+    if (!refit) skins.clear();
+    for (std::size_t k = 0; k < times.size(); ++k)
+      if (refit)
         skins[k].refit(sample_points[k], sample_normals[k]);
-      }
-      kept.get().key = skin_key_;
-    }
+      else
+        skins.emplace_back(mesh, sample_points[k], sample_normals[k]);
+    kept.get().key = skin_key_;
   }
   // Solves one feather; returns the CVs inside the skin before and after.
   auto solve_skin = [&](Feather& f) {
