@@ -4,6 +4,7 @@
 
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
 #include <algorithm>
 #include <array>
@@ -126,12 +127,24 @@ struct SkinQuery::Impl {
 
   // Topology, fixed for the life of the query.
   std::vector<std::array<int, 3>> triangle_edges;  // edge k of triangle t: corner k to k+1
+  std::vector<std::array<int, 3>> across;          // the other face of edge k of t (-1: none)
   std::vector<unsigned char> edge_manifold;        // two faces, opposite orientations
   std::vector<unsigned char> vertex_manifold;      // every edge at the vertex manifold
   bool closed = true;
 
   // Angle-weighted pseudonormals, per frame.
   std::vector<glm::dvec3> face_normal, edge_normal, vertex_normal;
+  // Per triangle and frame, for a lower bound of a point's distance to it:
+  // its plane (unit normal n, offset) and the lines of its edges in that
+  // plane (unit normal m_k pointing out of the triangle, offset). A point p
+  // lies |dot(n, p) - offset| from the plane and, projected on it, at least
+  // max_k (dot(m_k, p) - offset_k) outside the triangle. All zero for a
+  // degenerate triangle (no bound).
+  struct Slab {
+    glm::vec4 plane{0.0f};
+    glm::vec4 edge[3]{glm::vec4(0.0f), glm::vec4(0.0f), glm::vec4(0.0f)};
+  };
+  std::vector<Slab> slabs;
   double scale = 1.0;  // largest coordinate magnitude, for the traversal slack
 
   ~Impl() {
@@ -153,6 +166,17 @@ struct SkinQuery::Impl {
     double d2 = std::numeric_limits<double>::infinity();
     int triangle = -1;
   };
+  int walk_toward(const glm::vec3& p, int t) const;
+  /// Whether slab's triangle is surely farther from the query's point than
+  /// sqrt(d2) plus slack.
+  static bool farther(const Slab& slab, const RTCPointQuery* q, double d2, double slack) {
+    const auto dot = [q](const glm::vec4& a) { return a.x * q->x + a.y * q->y + a.z * q->z - a.w; };
+    const float h = dot(slab.plane);
+    const float out = std::max({dot(slab.edge[0]), dot(slab.edge[1]), dot(slab.edge[2]), 0.0f});
+    const float margin = float(slack) + 1e-5f * (std::fabs(q->x) + std::fabs(q->y) + std::fabs(q->z));
+    const float lower = std::sqrt(h * h + out * out) - margin;
+    return lower > 0.0f && double(lower) * double(lower) > d2;
+  }
   Result query(const glm::vec3& p, int hint = -1) const;
   ClosestHit hit(const glm::vec3& p, const Result& r) const;
   bool is_inside(const glm::vec3& p, const Result& r, const ClosestHit& h) const;
@@ -191,6 +215,7 @@ void SkinQuery::Impl::build_topology(const Mesh& mesh) {
     return std::tie(x.lo, x.hi, x.triangle, x.k) < std::tie(y.lo, y.hi, y.triangle, y.k);
   });
   triangle_edges.assign(nt, {0, 0, 0});
+  across.assign(nt, {-1, -1, -1});
   edge_manifold.clear();
   vertex_manifold.assign(vertex_count, 1);
   for (std::size_t i = 0; i < halves.size();) {
@@ -207,6 +232,10 @@ void SkinQuery::Impl::build_topology(const Mesh& mesh) {
     }
     for (std::size_t h = i; h < j; ++h)
       triangle_edges[std::size_t(halves[h].triangle)][std::size_t(halves[h].k)] = e;
+    if (j - i == 2) {
+      across[std::size_t(halves[i].triangle)][std::size_t(halves[i].k)] = halves[i + 1].triangle;
+      across[std::size_t(halves[i + 1].triangle)][std::size_t(halves[i + 1].k)] = halves[i].triangle;
+    }
     i = j;
   }
 }
@@ -237,10 +266,20 @@ void SkinQuery::Impl::pseudonormals() {
   face_normal.assign(nt, glm::dvec3(0.0));
   edge_normal.assign(edge_manifold.size(), glm::dvec3(0.0));
   vertex_normal.assign(vertex_count, glm::dvec3(0.0));
+  slabs.resize(nt);
   for (std::size_t t = 0; t < nt; ++t) {
     const glm::dvec3 v[3] = {vertex(int(t), 0), vertex(int(t), 1), vertex(int(t), 2)};
     const glm::dvec3 n = unit_or_zero(glm::cross(v[1] - v[0], v[2] - v[0]));
     face_normal[t] = n;
+    Slab& slab = slabs[t];
+    slab = Slab{};
+    if (glm::dot(n, n) > 0.0) {
+      slab.plane = glm::vec4(glm::vec3(n), float(glm::dot(n, v[0])));
+      for (int k = 0; k < 3; ++k) {
+        const glm::dvec3 m = unit_or_zero(glm::cross(v[(k + 1) % 3] - v[k], n));
+        slab.edge[k] = glm::vec4(glm::vec3(m), float(glm::dot(m, v[k])));
+      }
+    }
     // The corner angles (single precision is plenty for weights; the third
     // is what the other two leave of pi).
     double angle[3];
@@ -302,6 +341,36 @@ float search_radius(double d2, double slack) {
 
 }  // namespace
 
+/// From triangle t across the edge beyond which p's projection on its plane
+/// lies the farthest, while there is one and a face across it (at most a
+/// few steps, never straight back): a triangle near the foot of p, whose
+/// distance makes a tight first search radius.
+int SkinQuery::Impl::walk_toward(const glm::vec3& p, int t) const {
+  constexpr int kSteps = 8;
+  int previous = -1;
+  for (int step = 0; step < kSteps; ++step) {
+    const std::size_t at = 3 * std::size_t(t);
+    const glm::vec3 v[3] = {points[indices[at]], points[indices[at + 1]], points[indices[at + 2]]};
+    const glm::vec3 n = glm::cross(v[1] - v[0], v[2] - v[0]);
+    int out = -1;
+    float worst = 0.0f;
+    for (int k = 0; k < 3; ++k) {
+      const glm::vec3 e = v[(k + 1) % 3] - v[k];
+      const float l2 = glm::dot(e, e);
+      if (!(l2 > 0.0f)) continue;
+      // How far inside edge k the projection lies, times |n|.
+      const float side = glm::dot(glm::cross(e, p - v[k]), n) / std::sqrt(l2);
+      if (side < worst) worst = side, out = k;
+    }
+    if (out < 0) break;
+    const int next = across[std::size_t(t)][std::size_t(out)];
+    if (next < 0 || next == previous) break;
+    previous = t;
+    t = next;
+  }
+  return t;
+}
+
 SkinQuery::Impl::Result SkinQuery::Impl::query(const glm::vec3& p, int hint) const {
   if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
     throw std::invalid_argument("SkinQuery: a non-finite query point");
@@ -329,6 +398,7 @@ SkinQuery::Impl::Result SkinQuery::Impl::query(const glm::vec3& p, int hint) con
   // slack), so that only the triangles at most that far are looked at: the
   // answer is the same, the (distance, index) least of them all.
   if (hint >= 0 && std::size_t(hint) < indices.size() / 3) {
+    hint = walk_toward(p, hint);
     r.c = closest_on_triangle(state.p, vertex(hint, 0), vertex(hint, 1), vertex(hint, 2));
     const glm::dvec3 d = state.p - r.c.point;
     r.d2 = glm::dot(d, d);
@@ -342,6 +412,10 @@ SkinQuery::Impl::Result SkinQuery::Impl::query(const glm::vec3& p, int hint) con
     Result* res = s->result;
     const Impl& m = *s->impl;
     const int t = int(args->primID);
+    // Farther than the best so far by the triangle's slab (with room for
+    // this test's rounding): passed over without its exact closest point.
+    if (res->triangle >= 0 && m.farther(m.slabs[std::size_t(t)], args->query, res->d2, s->slack))
+      return false;
     const TriangleClosest c = closest_on_triangle(s->p, m.vertex(t, 0), m.vertex(t, 1), m.vertex(t, 2));
     const glm::dvec3 d = s->p - c.point;
     const double d2 = glm::dot(d, d);

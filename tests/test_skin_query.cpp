@@ -307,6 +307,41 @@ TEST(SkinQuery, AHintChangesNoAnswer) {
   }
 }
 
+TEST(SkinQuery, TiesGoToTheLowestTriangleWhateverTheHint) {
+  // Straight above a vertex inside a face of the cube, every triangle at the
+  // vertex is exactly as near (its closest point is the vertex itself): the
+  // answer is the lowest of them, however the search starts, so no triangle
+  // at the best distance is ever passed over.
+  const Mesh m = grid_cube(1.0f, 6);
+  const SkinQuery q = make_query(m);
+  const int triangles = int(m.triangles.size());
+  int checked = 0;
+  for (std::size_t v = 0; v < m.points.size(); ++v) {
+    const glm::vec3 c = m.points[v];
+    int axis = -1, on_faces = 0;
+    for (int k = 0; k < 3; ++k)
+      if (std::fabs(c[k]) == 1.0f) axis = k, ++on_faces;
+    if (on_faces != 1) continue;  // on an edge or a corner of the cube
+    int lowest = triangles;
+    for (int t = 0; t < triangles; ++t)
+      for (int k = 0; k < 3; ++k)
+        if (m.triangles[std::size_t(t)][k] == int(v)) lowest = std::min(lowest, t);
+    for (const float height : {1e-4f, 0.05f, 0.7f}) {
+      glm::vec3 p = c;
+      p[axis] += std::copysign(height, c[axis]);
+      for (const int hint : {-1, 0, triangles - 1, lowest, (lowest + triangles / 2) % triangles}) {
+        bool in = true;
+        const ClosestHit h = q.closest(p, in, hint);
+        ASSERT_EQ(h.triangle, lowest) << v << " " << height << " " << hint;
+        EXPECT_EQ(h.point, c);
+        EXPECT_FALSE(in);
+      }
+    }
+    ++checked;
+  }
+  EXPECT_EQ(checked, 6 * 5 * 5);
+}
+
 TEST(SkinQuery, RefitMatchesAFreshBuild) {
   const Mesh m = uv_sphere(1.0f, 40, 20);
   SkinQuery q = make_query(m);

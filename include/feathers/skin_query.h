@@ -58,8 +58,9 @@ class SkinQuery {
   void refit(const std::vector<glm::vec3>& points, const std::vector<glm::vec3>& vertex_normals);
 
   /// The exact closest point of the skin to p (Ericson's closest point on a
-  /// triangle, computed in double precision, over the triangles the BVH
-  /// cannot rule out). Throws std::invalid_argument for a non-finite p.
+  /// triangle, computed in double precision, over the triangles that neither
+  /// the BVH nor a lower bound of the distance, from each triangle's plane
+  /// and edges, rules out). Throws std::invalid_argument for a non-finite p.
   ClosestHit closest(const glm::vec3& p) const;
 
   /// Whether p is strictly inside the closed skin: the sign of
@@ -78,7 +79,9 @@ class SkinQuery {
 
   /// closest() and inside() of one query. `hint`, when a triangle index
   /// (-1: none), is a triangle near p, such as the last query's nearby: the
-  /// answer is the same, found faster the closer the hint is.
+  /// search walks from it across edges toward p's foot and starts at that
+  /// triangle's distance. The answer is the same, found faster the closer
+  /// the hint is.
   ClosestHit closest(const glm::vec3& p, bool& is_inside, int hint = -1) const;
 
   /// Whether every edge has exactly two faces of opposite orientation (then
