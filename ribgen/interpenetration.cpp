@@ -136,6 +136,8 @@ constexpr int kPoints = kSteps + 1;
 /// the sheet's skin normal (either way): more oblique, the sheet is too
 /// near edge-on to be taken as a height field along it.
 constexpr float kMinCos = 0.2f;
+/// Cells per side of a raster's tile (see Buffers::tiles).
+constexpr int kTile = 4;
 
 /// A probe: its side, row and step j, or side -1 on the rachis (j = 1..3
 /// at t = j / 3); whether it found a vane too close.
@@ -157,6 +159,8 @@ struct Layer {
   float xmin = 0.0f, xmax = 0.0f, ymin = 0.0f, ymax = 0.0f, hmin = 0.0f, hmax = 0.0f;
   glm::vec3 lo{0.0f}, hi{0.0f};  // world box of the vertices
   std::uint32_t first_cell = 0, cell_budget = 0, quads = 0;
+  std::uint32_t first_tile = 0;
+  int tw = 0;  // tiles across the raster (kTile cells each way)
 };
 
 /// A cell of a sheet's raster: the quad over it (quad index + 1; 0 for
@@ -174,6 +178,10 @@ struct Buffers {
   std::vector<glm::vec3> local;        // kPoints per row, in their feather's Layer frame
   std::vector<glm::vec3> world;        // place_vertices()'s scratch: one feather's, in the world
   std::vector<Cell> cells;             // the layers' rasters
+  // Per tile of kTile x kTile cells of a raster: the least and the most
+  // height of its cells' planes over their cells ((+inf, -inf) when none
+  // names a quad), so that most lines are rejected without a cell.
+  std::vector<glm::vec2> tiles;
   std::vector<Cell> planes;            // build_sheet()'s scratch: a sheet's quads' planes
   std::vector<std::uint16_t> raster;   // build_sheet()'s scratch: the quad of each cell
 };
@@ -242,7 +250,7 @@ struct Solver {
   /// Vertex and quad counts of each sheet (fixed over the pose's rounds):
   /// kPoints per row; kSteps quads between neighbouring rows.
   void build_topology() {
-    std::uint32_t nv = 0, nc = 0;
+    std::uint32_t nv = 0, nc = 0, nt = 0;
     first_vertex.assign(2 * order.size(), 0);
     layers.assign(2 * order.size(), Layer{});
     for (std::uint32_t i = 0; i < order.size(); ++i) {
@@ -256,11 +264,15 @@ struct Solver {
         layers[sheet].quads = n >= 2 ? std::uint32_t(kSteps * (n - 1)) : 0u;
         layers[sheet].cell_budget = layers[sheet].quads + 16;
         nc += layers[sheet].cell_budget;
+        // w x h <= budget cells make at most (w / 4 + 1) (h / 4 + 1) tiles.
+        layers[sheet].first_tile = nt;
+        nt += layers[sheet].cell_budget / 16 + (layers[sheet].cell_budget + 1) / 4 + 2;
       }
     }
     // Every vertex and every cell of a raster is written before it is read.
     buf.local.resize(nv);
     buf.cells.resize(nc);
+    buf.tiles.resize(nt);
   }
 
   /// The sheets' vertices of the current control barbs, and their layers:
@@ -338,7 +350,7 @@ struct Solver {
       L.hmin = std::min(L.hmin, q.z);
       L.hmax = std::max(L.hmax, q.z);
     }
-    L.w = L.h = 0;
+    L.w = L.h = L.tw = 0;
     const std::uint32_t quads = L.quads;
     const float W = L.xmax - L.xmin, H = L.ymax - L.ymin;
     if (quads == 0 || !(W > 0.0f) || !(H > 0.0f) || !std::isfinite(W * H)) return;
@@ -426,6 +438,53 @@ struct Solver {
           out[c].quad = q;
         }
       }
+    // The tiles: each cell's plane spans its centre's height plus or minus
+    // (|gx| + |gy|) half a cell over the cell; grown by a margin for the
+    // rounding of meet().
+    L.tw = (w + kTile - 1) / kTile;
+    const int th = (h + kTile - 1) / kTile;
+    glm::vec2* tiles = &buf.tiles[L.first_tile];
+    const float inf = std::numeric_limits<float>::infinity();
+    std::fill(tiles, tiles + std::size_t(L.tw) * std::size_t(th), glm::vec2(inf, -inf));
+    const float half = 0.5f * cell;
+    for (int cy = 0; cy < h; ++cy) {
+      const float my = L.y0 + (float(cy) + 0.5f) * cell;
+      for (int cx = 0; cx < w; ++cx) {
+        const Cell& k = out[std::size_t(cy) * std::size_t(w) + std::size_t(cx)];
+        if (k.quad == 0) continue;
+        const float mx = L.x0 + (float(cx) + 0.5f) * cell;
+        const float centre = k.h0 + k.gx * mx + k.gy * my;
+        const float spread = (std::abs(k.gx) + std::abs(k.gy)) * half;
+        glm::vec2& t = tiles[std::size_t(cy / kTile) * std::size_t(L.tw) + std::size_t(cx / kTile)];
+        t.x = std::min(t.x, centre - spread);
+        t.y = std::max(t.y, centre + spread);
+      }
+    }
+    const float margin = 1e-5f * (W + H + std::abs(L.hmin) + std::abs(L.hmax) + std::abs(L.x0) +
+                                  std::abs(L.y0));
+    for (std::size_t k = 0; k < std::size_t(L.tw) * std::size_t(th); ++k) {
+      tiles[k].x -= margin;
+      tiles[k].y += margin;
+    }
+  }
+
+  /// Whether the line through (x, y, z) of a sheet's frame can meet the
+  /// sheet within its band: some tile under the band's footprint reaches
+  /// the band's heights.
+  bool tiles_may_meet(const Layer& L, const Line& l, float x, float y, float z) const {
+    const float fx0 = (x + l.x_lo - L.x0) * L.inv_cell, fx1 = (x + l.x_hi - L.x0) * L.inv_cell;
+    const float fy0 = (y + l.y_lo - L.y0) * L.inv_cell, fy1 = (y + l.y_hi - L.y0) * L.inv_cell;
+    if (!(fx1 >= 0.0f && fy1 >= 0.0f && fx0 < float(L.w) && fy0 < float(L.h))) return false;
+    const int tx0 = int(std::max(fx0, 0.0f)) / kTile, tx1 = int(std::min(fx1, float(L.w - 1))) / kTile;
+    const int ty0 = int(std::max(fy0, 0.0f)) / kTile, ty1 = int(std::min(fy1, float(L.h - 1))) / kTile;
+    const float zlo = z + l.z_lo, zhi = z + l.z_hi;
+    const glm::vec2* tiles = &buf.tiles[L.first_tile];
+    for (int ty = ty0; ty <= ty1; ++ty)
+      for (int tx = tx0; tx <= tx1; ++tx) {
+        const glm::vec2& t = tiles[std::size_t(ty) * std::size_t(L.tw) + std::size_t(tx)];
+        if (t.x <= zhi && t.y >= zlo) return true;
+      }
+    return false;
   }
 
   static float cross2(const glm::vec2& a, const glm::vec2& b) { return a.x * b.y - a.y * b.x; }
@@ -581,6 +640,7 @@ struct Solver {
     const float x = glm::dot(d, L.ex), y = glm::dot(d, L.ey), z = glm::dot(d, L.ez);
     // The line over [lo, hi] stays in a box: reject it off the sheet's.
     if (!sphere_may_meet(L, line, x, y, z, 0.0f)) return false;
+    if (!tiles_may_meet(L, line, x, y, z)) return false;
     int index = cell_index(L, x, y);
     const Cell* c = cell_at(L, index);
     if (!c) {

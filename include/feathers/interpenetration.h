@@ -78,7 +78,12 @@
 //    there, found in a few steps from the quad under the probe (the plane
 //    of one quad, then of the quad under that meeting, until it stays);
 //    lines more than about 78 degrees from the sheet's skin normal, along
-//    which it is nearly edge-on, meet nothing. Each pair of feathers is
+//    which it is nearly edge-on, meet nothing. The raster is also cut into
+//    tiles of 4 x 4 cells, each holding the lowest and highest height of its
+//    cells' planes over their cells: a line meets nothing where no tile
+//    under its band (the box of the band's points across the sheet) reaches
+//    the band's heights, so that most lines are turned away without reading
+//    a cell. Each pair of feathers is
 //    judged in its band alone (the one on top below the probe's p + gap n,
 //    or the one under above p - gap n), so that most meetings are decided
 //    by one raster cell and one plane. The sheets a probe may meet are found
