@@ -420,8 +420,19 @@ struct Solver {
     // its edges): every free cell beside a named one names that quad too
     // (the first of left, right, below, above), so that the sheet reaches
     // half a cell past its edges.
+    // The tiles, in the same pass: each cell's plane spans its centre's
+    // height plus or minus (|gx| + |gy|) half a cell over the cell; grown
+    // below by a margin for the rounding of meet().
+    L.tw = (w + kTile - 1) / kTile;
+    const int th = (h + kTile - 1) / kTile;
+    glm::vec2* tiles = &buf.tiles[L.first_tile];
+    const float inf = std::numeric_limits<float>::infinity();
+    std::fill(tiles, tiles + std::size_t(L.tw) * std::size_t(th), glm::vec2(inf, -inf));
+    const float half = 0.5f * cell;
     Cell* out = &buf.cells[L.first_cell];
-    for (int cy = 0; cy < h; ++cy)
+    for (int cy = 0; cy < h; ++cy) {
+      const float my = L.y0 + (float(cy) + 0.5f) * cell;
+      glm::vec2* tile_row = tiles + std::size_t(cy / kTile) * std::size_t(L.tw);
       for (int cx = 0; cx < w; ++cx) {
         const std::size_t c = std::size_t(cy) * std::size_t(w) + std::size_t(cx);
         std::uint16_t q = raster[c];
@@ -433,29 +444,15 @@ struct Solver {
         }
         if (q == 0) {
           out[c] = Cell{};
-        } else {
-          out[c] = buf.planes[q - 1u];
-          out[c].quad = q;
+          continue;
         }
-      }
-    // The tiles: each cell's plane spans its centre's height plus or minus
-    // (|gx| + |gy|) half a cell over the cell; grown by a margin for the
-    // rounding of meet().
-    L.tw = (w + kTile - 1) / kTile;
-    const int th = (h + kTile - 1) / kTile;
-    glm::vec2* tiles = &buf.tiles[L.first_tile];
-    const float inf = std::numeric_limits<float>::infinity();
-    std::fill(tiles, tiles + std::size_t(L.tw) * std::size_t(th), glm::vec2(inf, -inf));
-    const float half = 0.5f * cell;
-    for (int cy = 0; cy < h; ++cy) {
-      const float my = L.y0 + (float(cy) + 0.5f) * cell;
-      for (int cx = 0; cx < w; ++cx) {
-        const Cell& k = out[std::size_t(cy) * std::size_t(w) + std::size_t(cx)];
-        if (k.quad == 0) continue;
+        const Cell& k = buf.planes[q - 1u];
+        out[c] = k;
+        out[c].quad = q;
         const float mx = L.x0 + (float(cx) + 0.5f) * cell;
         const float centre = k.h0 + k.gx * mx + k.gy * my;
         const float spread = (std::abs(k.gx) + std::abs(k.gy)) * half;
-        glm::vec2& t = tiles[std::size_t(cy / kTile) * std::size_t(L.tw) + std::size_t(cx / kTile)];
+        glm::vec2& t = tile_row[cx / kTile];
         t.x = std::min(t.x, centre - spread);
         t.y = std::max(t.y, centre + spread);
       }
