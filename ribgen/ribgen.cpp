@@ -210,6 +210,14 @@ struct KeptSkins {
   std::vector<SkinQuery> skins;
 };
 
+/// The text of a frame's group archives (one at a time) and of its main
+/// file, kept per thread from one frame to the next: a frame's main file
+/// holds the whole skin, megabytes that would otherwise be grown, copied and
+/// faulted in again every frame.
+struct KeptText {
+  std::string group, main;
+};
+
 std::uint64_t next_skin_key() {
   static std::atomic<std::uint64_t> next{1};
   return next.fetch_add(1);
@@ -505,7 +513,8 @@ FrameStats Generator::write_frame(int frame) const {
   // The archives, one per group, and the calls that open them.
   std::string calls;
   RibWriter callw(calls);
-  std::string text;
+  ScratchLease<KeptText> kept_text;
+  std::string& text = kept_text.get().group;
   // The simulated rachises: those of the frame's state, and between frames
   // (motion samples) interpolated between the states around them.
   const SolverSettings& solvers = groom_.solvers;
@@ -755,7 +764,8 @@ FrameStats Generator::write_frame(int frame) const {
   }
   callw.finish();
 
-  std::string out;
+  std::string& out = kept_text.get().main;
+  out.clear();
   {
     RibWriter rib(out);
     rib.header();
