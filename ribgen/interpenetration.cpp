@@ -416,19 +416,19 @@ struct Solver {
         if (slot == 0) slot = std::uint16_t(q + 1);
       }
     }
-    // A point of the sheet can lie in a cell whose centre is off it (along
-    // its edges): every free cell beside a named one names that quad too
-    // (the first of left, right, below, above), so that the sheet reaches
-    // half a cell past its edges.
-    // The tiles, in the same pass: each cell's plane spans its centre's
-    // height plus or minus (|gx| + |gy|) half a cell over the cell; grown
-    // below by a margin for the rounding of meet().
     L.tw = (w + kTile - 1) / kTile;
     const int th = (h + kTile - 1) / kTile;
     glm::vec2* tiles = &buf.tiles[L.first_tile];
     const float inf = std::numeric_limits<float>::infinity();
     std::fill(tiles, tiles + std::size_t(L.tw) * std::size_t(th), glm::vec2(inf, -inf));
     const float half = 0.5f * cell;
+    // A point of the sheet can lie in a cell whose centre is off it (along
+    // its edges): every free cell beside a named one names that quad too
+    // (the first of left, right, below, above), so that the sheet reaches
+    // half a cell past its edges. The tiles, in the same pass: each cell's
+    // plane spans its centre's height plus or minus (|gx| + |gy|) half a
+    // cell over the cell; grown after by a margin for the rounding of
+    // meet().
     Cell* out = &buf.cells[L.first_cell];
     for (int cy = 0; cy < h; ++cy) {
       const float my = L.y0 + (float(cy) + 0.5f) * cell;
