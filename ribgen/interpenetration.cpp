@@ -269,7 +269,8 @@ struct Solver {
         nt += layers[sheet].cell_budget / 16 + (layers[sheet].cell_budget + 1) / 4 + 2;
       }
     }
-    // Every vertex and every cell of a raster is written before it is read.
+    // Every vertex, every cell of a raster and every tile is written before
+    // it is read.
     buf.local.resize(nv);
     buf.cells.resize(nc);
     buf.tiles.resize(nt);

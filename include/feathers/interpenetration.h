@@ -83,13 +83,12 @@
 //    cells' planes over their cells: a line meets nothing where no tile
 //    under its band (the box of the band's points across the sheet) reaches
 //    the band's heights, so that most lines are turned away without reading
-//    a cell. Each pair of feathers is
-//    judged in its band alone (the one on top below the probe's p + gap n,
-//    or the one under above p - gap n), so that most meetings are decided
-//    by one raster cell and one plane. The sheets a probe may meet are found
-//    in a uniform grid of the sheets' boxes (about the median box in size),
-//    never by testing all pairs; a feather's probes are culled a row at a
-//    time by the sphere around them.
+//    a cell. Each pair of feathers is judged in its band alone (the one on
+//    top below the probe's p + gap n, or the one under above p - gap n), so
+//    that most meetings are decided by one raster cell and one plane. The
+//    sheets a probe may meet are found in a uniform grid of the sheets'
+//    boxes (about the median box in size), never by testing all pairs; a
+//    feather's probes are culled a row at a time by the sphere around them.
 //
 // The result depends only on the feathers' geometry and ids: the same for
 // any permutation of the input vector and any thread count (each lift is a
