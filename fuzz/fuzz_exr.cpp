@@ -8,10 +8,13 @@
 #include "fuzz_support.h"
 
 // A header may claim up to the limit's texels, and the map is allocated
-// before its pixels are read: a lower limit keeps each input within the
-// fuzzer's memory budget (64 MiB of float RGBA) while the same checks run.
+// before its pixels are read; the library allocates a block of lines or a
+// tile (and its compressor's buffers) up to the block limit. Lower limits
+// keep each input within the fuzzer's memory budget (64 MiB of float RGBA,
+// 32 MiB blocks) while the same checks run.
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   setenv("FEATHERS_MAX_MAP_TEXELS", "4194304", 1);
+  setenv("FEATHERS_MAX_MAP_BLOCK_BYTES", "33554432", 1);
   return 0;
 }
 

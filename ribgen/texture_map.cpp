@@ -5,8 +5,10 @@
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfInputFile.h>
+#include <ImfPartType.h>
 #include <ImfRgbaFile.h>
 #include <ImfStdIO.h>
+#include <ImfTileDescription.h>
 #include <ImfVersion.h>
 #include <fcntl.h>
 #include <unistd.h>
@@ -53,6 +55,11 @@ void check_window(const std::string& path, const Imath::Box2i& b, const char* wh
                      std::to_string(h) + " texels is larger than the limit of " +
                      (most == kMaxTexels ? std::string("2^28") : std::to_string(most)) +
                      " texels (FEATHERS_MAX_MAP_TEXELS lowers it)");
+}
+
+/// a x b of non-negative sizes, or the largest int64 once it is past it.
+std::int64_t times(std::int64_t a, std::int64_t b) {
+  return b != 0 && a > INT64_MAX / b ? INT64_MAX : a * b;
 }
 
 /// Reads a NUL-terminated name as the library does: at most 256 bytes.
@@ -110,10 +117,10 @@ void check_attribute_sizes(const std::string& path, int version) {
     const std::int64_t left = file_size - std::int64_t(in.tellg());
     if (claimed >= 0 && claimed <= left) return;
     refuse(path, "corrupt header: attribute '" + name + "' (" + type + ") claims " +
-                     std::to_string(claimed) + " bytes, the file has " + std::to_string(left) +
-                     " after it");
+                     (claimed == INT64_MAX ? "over 2^63" : std::to_string(claimed)) +
+                     " bytes, the file has " + std::to_string(left) + " after it");
   };
-  for (int part = 0; part < 1024; ++part) {
+  for (;;) {  // each header takes bytes: the end of the file ends the loop
     int attributes = 0;
     for (;; ++attributes) {
       if (!read_name(in, name)) return;
@@ -127,7 +134,7 @@ void check_attribute_sizes(const std::string& path, int version) {
       } else if (type == "chlist") {
         // Channels until an empty name, 16 bytes each after the name.
         std::string channel;
-        for (int c = 0; c < 1 << 16; ++c) {
+        for (;;) {  // each name takes bytes: the end of the file ends the loop
           if (!read_name(in, channel)) return;
           if (channel.empty()) break;
           in.seekg(16, std::ios::cur);
@@ -135,8 +142,9 @@ void check_attribute_sizes(const std::string& path, int version) {
       } else if (type == "preview") {
         std::uint32_t w = 0, h = 0;
         if (!read_u32(in, w) || !read_u32(in, h)) return;
-        too_big(std::int64_t(w) * std::int64_t(h) * 4);
-        in.seekg(std::int64_t(w) * h * 4, std::ios::cur);
+        const std::int64_t bytes = times(times(w, h), 4);  // RGBA, a byte each
+        too_big(bytes);
+        in.seekg(bytes, std::ios::cur);
       } else if (type == "stringvector") {
         // Strings, each its int32 length then its bytes, to the claimed size.
         too_big(claimed);
@@ -158,13 +166,99 @@ void check_attribute_sizes(const std::string& path, int version) {
   }
 }
 
-/// Reads the first header only, so that an absurd image size is refused
-/// before the library allocates tables and line buffers for it.
+/// The most bytes the library may hold unpacked for one block of scan lines
+/// or one tile: a few times the largest block a real map has (a 16384-wide
+/// RGBA float map in DWAB's blocks of 256 lines takes 64 MiB).
+constexpr std::int64_t kMaxBlockBytes = std::int64_t(1) << 28;
+
+/// Scan lines in one block of the file for each compression, as the library
+/// stores them; 1 for a value it does not know (it refuses those itself).
+int lines_per_block(Imf::Compression c) {
+  switch (c) {
+    case Imf::ZIP_COMPRESSION:
+    case Imf::PXR24_COMPRESSION:
+      return 16;
+    case Imf::PIZ_COMPRESSION:
+    case Imf::B44_COMPRESSION:
+    case Imf::B44A_COMPRESSION:
+    case Imf::DWAA_COMPRESSION:
+      return 32;
+    case Imf::DWAB_COMPRESSION:
+      return 256;
+    default:
+      return 1;
+  }
+}
+
+/// Refuses a part whose header would make the library allocate more than a
+/// map can need before it reads a pixel: its windows beyond the texel limit,
+/// a block of lines or a tile beyond kMaxBlockBytes unpacked (the library
+/// allocates its line or tile buffers, and the compressor's, at that size,
+/// and for a tiled file read by scan lines a row of tiles as wide as the
+/// data window), or a table of block offsets the file is too small to hold.
+void check_part(const std::string& path, const Imf::Header& header, bool multipart, bool tiled,
+                std::int64_t file_size) {
+  check_window(path, header.displayWindow(), "display");
+  check_window(path, header.dataWindow(), "data");
+  if (header.hasType() && Imf::isDeepData(header.type()))
+    refuse(path, "the image holds deep data, which a map cannot be read from");
+
+  std::int64_t pixel_bytes = 0;  // unpacked, as the library counts them
+  for (auto it = header.channels().begin(); it != header.channels().end(); ++it)
+    pixel_bytes += it.channel().type == Imf::HALF ? 2 : 4;
+  const std::int64_t most = std::int64_t(std::min<std::size_t>(
+      limit_from_env("FEATHERS_MAX_MAP_BLOCK_BYTES", std::size_t(kMaxBlockBytes)),
+      std::size_t(kMaxBlockBytes)));
+  const std::int64_t w = box_width(header.dataWindow()), h = box_height(header.dataWindow());
+  const auto product = [](std::int64_t a, std::int64_t b, std::int64_t c) {
+    return times(times(a, b), c);
+  };
+  const auto too_big = [&](const std::string& block, std::int64_t bytes) {
+    if (bytes <= most) return;
+    refuse(path, "corrupt header: " + block + " of " + std::to_string(pixel_bytes) +
+                     "-byte pixels takes " + std::to_string(bytes) +
+                     " bytes unpacked, more than the limit of " +
+                     (most == kMaxBlockBytes ? std::string("2^28") : std::to_string(most)) +
+                     " (FEATHERS_MAX_MAP_BLOCK_BYTES lowers it)");
+  };
+
+  std::int64_t blocks = 0;  // at least this many offsets in the file's table
+  if (tiled && header.hasTileDescription()) {
+    const Imf::TileDescription& tiles = header.tileDescription();
+    const std::int64_t tx = tiles.xSize, ty = tiles.ySize;
+    if (tx < 1 || ty < 1)
+      refuse(path, "corrupt header: tiles of " + std::to_string(tx) + " x " + std::to_string(ty) +
+                       " texels");
+    too_big("a tile of " + std::to_string(tx) + " x " + std::to_string(ty) + " texels",
+            product(tx, ty, pixel_bytes));
+    too_big("a row of tiles " + std::to_string(w) + " x " + std::to_string(ty) + " texels",
+            product(w, ty, 16));                         // at most RGBA float, what load() reads
+    blocks = ((w + tx - 1) / tx) * ((h + ty - 1) / ty);  // the full-size level alone
+  } else {
+    const int lines = lines_per_block(header.compression());
+    too_big("a block of " + std::to_string(lines) + " lines of " + std::to_string(w) + " texels",
+            product(w, lines, pixel_bytes));
+    blocks = (h + lines - 1) / lines;
+  }
+  if (multipart && header.hasChunkCount())
+    blocks = std::max<std::int64_t>(blocks, header.chunkCount());
+  if (blocks * 8 > file_size)
+    refuse(path, "corrupt header: its " + std::to_string(blocks) +
+                     " blocks need an offset table of " + std::to_string(blocks * 8) +
+                     " bytes, the file has " + std::to_string(file_size));
+}
+
+/// Reads every header of the file before the library opens it, so that an
+/// absurd size is refused before the library allocates tables and buffers
+/// for it (a multi-part file's are allocated for every part).
 void check_header(const std::string& path) {
   char start[8];
+  std::int64_t file_size = 0;
   {
     std::ifstream in(path, std::ios::binary);
     if (!in.read(start, sizeof start)) return;  // InputFile reports it
+    in.seekg(0, std::ios::end);
+    file_size = std::int64_t(in.tellg());
   }
   if (!Imf::isImfMagic(start)) return;
   const int version = int(
@@ -172,14 +266,24 @@ void check_header(const std::string& path) {
       std::uint32_t(std::uint8_t(start[6])) << 16 | std::uint32_t(std::uint8_t(start[7])) << 24);
   if (Imf::getVersion(version) != Imf::EXR_VERSION || !Imf::supportsFlags(Imf::getFlags(version)))
     return;
+  const bool multipart = Imf::isMultiPart(version);
+  if (!multipart && Imf::isNonImage(version))
+    refuse(path, "the image holds deep data, which a map cannot be read from");
   check_attribute_sizes(path, version);
   Imf::StdIFStream is(path.c_str());
   is.seekg(8);
-  Imf::Header header;
-  int v = version;
-  header.readFrom(is, v);
-  check_window(path, header.displayWindow(), "display");
-  check_window(path, header.dataWindow(), "data");
+  // The library reads one header, or a multi-part file's headers up to the
+  // first that reads nothing (the empty header that ends them), just so.
+  for (;;) {  // each header takes bytes: the end of the file ends the loop
+    Imf::Header header;
+    int v = version;
+    header.readFrom(is, v);
+    if (header.readsNothing()) return;
+    const bool tiled =
+        multipart ? header.hasType() && Imf::isTiled(header.type()) : Imf::isTiled(version);
+    check_part(path, header, multipart, tiled, file_size);
+    if (!multipart) return;
+  }
 }
 
 /// Fsyncs a file that has just been written.

@@ -3,7 +3,10 @@
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
+#include <ImfMultiPartOutputFile.h>
 #include <ImfOutputFile.h>
+#include <ImfOutputPart.h>
+#include <ImfPartType.h>
 #include <ImfTiledOutputFile.h>
 #include <gtest/gtest.h>
 #include <half.h>
@@ -40,6 +43,8 @@ class TextureMapTest : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  /// The bytes of a good 4 x 4 half RGBA map in ZIP's blocks, to corrupt.
+  std::string small_map_bytes() const;
 
   fs::path dir_;
 };
@@ -321,9 +326,8 @@ TEST_F(TextureMapTest, NonFiniteTexelsAreRefused) {
   expect_refused(file, "texel (1, 0) of channel G is not finite");
 }
 
-TEST_F(TextureMapTest, Tiled) {
-  const std::string file = path("tiled.exr");
-  const int w = 5, h = 3;  // partial tiles on the right and the bottom
+/// A w x h RGBA float map of texel_value in tiles of 2 x 2.
+void write_tiled(const std::string& file, int w, int h) {
   Imf::Header header(w, h);
   header.channels().insert("R", Imf::Channel(Imf::FLOAT));
   header.channels().insert("G", Imf::Channel(Imf::FLOAT));
@@ -343,6 +347,12 @@ TEST_F(TextureMapTest, Tiled) {
     out.setFrameBuffer(fb);
     out.writeTiles(0, out.numXTiles() - 1, 0, out.numYTiles() - 1);
   }
+}
+
+TEST_F(TextureMapTest, Tiled) {
+  const std::string file = path("tiled.exr");
+  const int w = 5, h = 3;  // partial tiles on the right and the bottom
+  write_tiled(file, w, h);
   const TextureMap m = TextureMap::load(file);
   ASSERT_EQ(m.width(), w);
   ASSERT_EQ(m.height(), h);
@@ -506,18 +516,29 @@ TEST_F(TextureMapTest, CorruptedBytesNeverCrash) {
   EXPECT_GT(refused, 0);
 }
 
+std::string TextureMapTest::small_map_bytes() const {
+  const std::string file = path("small.exr");
+  gradient(4, 4).save(file);
+  return read_bytes(file);
+}
+
+/// bytes with the value of its attribute `name` of `type` overwritten (after
+/// the int32 size).
+std::string with_value(std::string bytes, const std::string& name, const std::string& type,
+                       const void* value, std::size_t size) {
+  const std::string attr = name + '\0' + type + '\0';
+  const std::size_t at = bytes.find(attr);
+  EXPECT_NE(at, std::string::npos) << name;
+  if (at != std::string::npos) std::memcpy(&bytes[at + attr.size() + 4], value, size);
+  return bytes;
+}
+
 TEST_F(TextureMapTest, AbsurdSizeIsRefusedBeforeReading) {
   // A valid file whose windows claim 32768 x 32768 texels (2^30).
-  const std::string good = path("small.exr");
-  gradient(4, 4).save(good);
-  std::string bytes = read_bytes(good);
-  for (const char* name : {"dataWindow", "displayWindow"}) {
-    const std::string attr = std::string(name) + '\0' + "box2i" + '\0';
-    const std::size_t at = bytes.find(attr);
-    ASSERT_NE(at, std::string::npos) << name;
-    const std::int32_t box[4] = {0, 0, 32767, 32767};
-    std::memcpy(&bytes[at + attr.size() + 4], box, sizeof box);  // after the int32 size
-  }
+  std::string bytes = small_map_bytes();
+  const std::int32_t box[4] = {0, 0, 32767, 32767};
+  for (const char* name : {"dataWindow", "displayWindow"})
+    bytes = with_value(bytes, name, "box2i", box, sizeof box);
   const std::string file = path("huge.exr");
   write_bytes(file, bytes);
   expect_refused(file, "2^28");
@@ -527,9 +548,7 @@ TEST_F(TextureMapTest, AttributeClaimingMoreBytesThanTheFileIsRefused) {
   // The library allocates the claimed size of an attribute of an unknown
   // type (or a string) before reading it: a 400-byte file could ask for
   // 2 GiB (found by fuzz_exr).
-  const std::string good = path("small.exr");
-  gradient(4, 4).save(good);
-  const std::string bytes = read_bytes(good);
+  const std::string bytes = small_map_bytes();
   const auto with_attribute = [&](const std::string& type, std::int32_t size) {
     std::string attr = std::string("huge") + '\0' + type + '\0' + "SIZE";
     std::memcpy(&attr[attr.size() - 4], &size, 4);
@@ -542,18 +561,138 @@ TEST_F(TextureMapTest, AttributeClaimingMoreBytesThanTheFileIsRefused) {
                  "the file has ");
   write_bytes(file, with_attribute("string", -5));
   expect_refused(file, "corrupt header: attribute 'huge' (string) claims -5 bytes");
+  // A preview image's size is its width x height x 4 (found by fuzz_exr:
+  // 0xffffffff squared overflowed a 64-bit product).
+  std::string preview = std::string("huge") + '\0' + "preview" + '\0' + "SIZEWWWWHHHH";
+  const std::int32_t size = 8;
+  const std::uint32_t side = 0xffffffffu, small = 1000;
+  std::memcpy(&preview[13], &size, 4);
+  std::memcpy(&preview[17], &side, 4);
+  std::memcpy(&preview[21], &side, 4);
+  write_bytes(file, bytes.substr(0, 8) + preview + bytes.substr(8));
+  expect_refused(file, "corrupt header: attribute 'huge' (preview) claims over 2^63 bytes");
+  std::memcpy(&preview[21], &small, 4);
+  write_bytes(file, bytes.substr(0, 8) + preview + bytes.substr(8));
+  expect_refused(file, "corrupt header: attribute 'huge' (preview) claims 17179869180000 bytes");
 }
 
-TEST_F(TextureMapTest, TexelLimitCanBeLoweredFromTheEnvironment) {
+TEST_F(TextureMapTest, HugeTilesAreRefusedBeforeTheLibraryAllocatesThem) {
+  // The library allocates a tile's buffer, and its compressor's, at the
+  // tile's unpacked size before it reads a pixel (a 500-byte file asked for
+  // 2 GiB, found by fuzz_exr); reading a tiled file by scan lines it also
+  // keeps a row of tiles as wide as the data window.
+  const std::string good = path("tiled.exr");
+  write_tiled(good, 5, 3);
+  const std::string bytes = read_bytes(good);
+  const std::string file = path("claims.exr");
+  const auto with_tiles = [&](std::uint32_t x, std::uint32_t y) {
+    const std::uint32_t tiles[2] = {x, y};
+    write_bytes(file, with_value(bytes, "tiles", "tiledesc", tiles, sizeof tiles));
+  };
+  with_tiles(8192, 8192);
+  expect_refused(file,
+                 "corrupt header: a tile of 8192 x 8192 texels of 16-byte pixels takes "
+                 "1073741824 bytes unpacked, more than the limit of 2^28 "
+                 "(FEATHERS_MAX_MAP_BLOCK_BYTES lowers it)");
+  with_tiles(1, 1 << 24);  // one tile is the limit, a row of five is not
+  expect_refused(file, "corrupt header: a row of tiles 5 x 16777216 texels of 16-byte pixels");
+  with_tiles(0, 2);
+  expect_refused(file, "corrupt header: tiles of 0 x 2 texels");
+  with_tiles(4, 4);  // one tile holds the whole map: still a good file's header
+  try {
+    TextureMap::load(file);  // its tile table no longer matches: any refusal but these
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).find("corrupt header"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(TextureMapTest, OffsetTableLargerThanTheFileIsRefused) {
+  // 1 x 2^24 texels are within the texel limit, but their 2^20 blocks of 16
+  // lines need 8 MiB of offsets, which a file of a few hundred bytes lacks.
+  std::string bytes = small_map_bytes();
+  const std::int32_t box[4] = {0, 0, 0, (1 << 24) - 1};
+  for (const char* name : {"dataWindow", "displayWindow"})
+    bytes = with_value(bytes, name, "box2i", box, sizeof box);
+  const std::string file = path("tall.exr");
+  write_bytes(file, bytes);
+  expect_refused(file,
+                 "corrupt header: its 1048576 blocks need an offset table of 8388608 bytes, "
+                 "the file has " +
+                     std::to_string(bytes.size()));
+}
+
+TEST_F(TextureMapTest, EveryPartOfAMultiPartFileIsChecked) {
+  // The library reads every part's header and offset table when it opens a
+  // multi-part file, whichever part is read: a second part's absurd window
+  // is refused as the first's would be. The map is the first part.
+  const std::string file = path("parts.exr");
+  {
+    std::vector<Imf::Header> headers(2, Imf::Header(4, 2));
+    headers[1] = Imf::Header(Imath::Box2i({0, 0}, {3, 1}), Imath::Box2i({0, 0}, {2, 1}));
+    for (int p = 0; p < 2; ++p) {
+      headers[std::size_t(p)].setName(p == 0 ? "colour" : "mask");
+      headers[std::size_t(p)].setType(Imf::SCANLINEIMAGE);
+      headers[std::size_t(p)].channels().insert("Y", Imf::Channel(Imf::FLOAT));
+    }
+    Imf::MultiPartOutputFile out(file.c_str(), headers.data(), 2);
+    for (int p = 0; p < 2; ++p) {
+      const Imath::Box2i dw = headers[std::size_t(p)].dataWindow();
+      std::vector<float> y(std::size_t(dw.max.x + 1) * std::size_t(dw.max.y + 1),
+                           0.25f * float(p + 1));
+      Imf::OutputPart part(out, p);
+      Imf::FrameBuffer fb;
+      fb.insert("Y", Imf::Slice::Make(Imf::FLOAT, y.data(), dw));
+      part.setFrameBuffer(fb);
+      part.writePixels(dw.max.y + 1);
+    }
+  }
+  const TextureMap m = TextureMap::load(file);
+  EXPECT_EQ(m.width(), 4);
+  EXPECT_EQ(m.height(), 2);
+  expect_vec4(m.sample({0.5f, 0.5f}), glm::vec4(0.25f, 0.25f, 0.25f, 1.0f), "the first part");
+
+  std::string bytes = read_bytes(file);
+  const std::string attr = std::string("dataWindow") + '\0' + "box2i" + '\0';
+  const std::size_t second = bytes.find(attr, bytes.find(attr) + 1);
+  ASSERT_NE(second, std::string::npos);
+  const std::int32_t box[4] = {0, 0, 32767, 32767};
+  std::memcpy(&bytes[second + attr.size() + 4], box, sizeof box);
+  write_bytes(file, bytes);
+  expect_refused(file, "data window of 32768 x 32768 texels is larger than the limit of 2^28");
+}
+
+TEST_F(TextureMapTest, DeepDataIsRefused) {
+  std::string bytes = small_map_bytes();
+  bytes[5] = char(bytes[5] | 0x08);  // the version's non-image flag, 0x800
+  const std::string file = path("deep.exr");
+  write_bytes(file, bytes);
+  expect_refused(file, "the image holds deep data, which a map cannot be read from");
+}
+
+TEST_F(TextureMapTest, LimitsCanBeLoweredFromTheEnvironment) {
+  // 4 x 4 half RGBA: 16 texels, and ZIP's blocks of 16 lines, 16 x 4 x 8 bytes.
   const std::string file = path("small.exr");
   gradient(4, 4).save(file);
-  ASSERT_EQ(::setenv("FEATHERS_MAX_MAP_TEXELS", "15", 1), 0);
-  expect_refused(file,
-                 "display window of 4 x 4 texels is larger than the limit of 15 texels "
-                 "(FEATHERS_MAX_MAP_TEXELS lowers it)");
-  ASSERT_EQ(::setenv("FEATHERS_MAX_MAP_TEXELS", "16", 1), 0);
-  EXPECT_EQ(TextureMap::load(file).width(), 4);
-  ASSERT_EQ(::unsetenv("FEATHERS_MAX_MAP_TEXELS"), 0);
+  struct Limit {
+    const char* variable;
+    const char* under;  // just under what the file needs, then just enough
+    const char* enough;
+    const char* message;
+  };
+  const Limit limits[] = {
+      {"FEATHERS_MAX_MAP_TEXELS", "15", "16",
+       "display window of 4 x 4 texels is larger than the limit of 15 texels "
+       "(FEATHERS_MAX_MAP_TEXELS lowers it)"},
+      {"FEATHERS_MAX_MAP_BLOCK_BYTES", "511", "512",
+       "corrupt header: a block of 16 lines of 4 texels of 8-byte pixels takes 512 bytes "
+       "unpacked, more than the limit of 511 (FEATHERS_MAX_MAP_BLOCK_BYTES lowers it)"}};
+  for (const Limit& l : limits) {
+    ASSERT_EQ(::setenv(l.variable, l.under, 1), 0);
+    expect_refused(file, l.message);
+    ASSERT_EQ(::setenv(l.variable, l.enough, 1), 0);
+    EXPECT_EQ(TextureMap::load(file).width(), 4) << l.variable;
+    ASSERT_EQ(::unsetenv(l.variable), 0);
+  }
 }
 
 }  // namespace
