@@ -1,5 +1,6 @@
 // The PC2 reader, behind a fixed one-triangle rest OBJ: any bytes give a
 // cache or an InputError; every frame it claims reads or throws InputError.
+#include <climits>
 #include <cstring>
 #include <memory>
 
@@ -28,10 +29,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } catch (const feathers::InputError&) {
     return 0;
   }
-  const int first = cache->first_frame(), last = cache->last_frame();
-  for (int frame : {first - 1, first, first + 1, last, last + 1}) {
+  // A cache's frames may reach either end of int: the frames around them
+  // are counted in a wider type, and those past int are not asked for.
+  const long long first = cache->first_frame(), last = cache->last_frame();
+  for (const long long frame : {first - 1, first, first + 1, last, last + 1}) {
+    if (frame < INT_MIN || frame > INT_MAX) continue;
     try {
-      const auto p = cache->positions(frame);
+      const auto p = cache->positions(int(frame));
       if (p.size() != cache->rest().points.size()) fuzz::fail("frame has the wrong point count");
     } catch (const feathers::InputError&) {
     }
