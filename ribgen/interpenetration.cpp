@@ -473,8 +473,10 @@ struct Solver {
     const float fx0 = (x + l.x_lo - L.x0) * L.inv_cell, fx1 = (x + l.x_hi - L.x0) * L.inv_cell;
     const float fy0 = (y + l.y_lo - L.y0) * L.inv_cell, fy1 = (y + l.y_hi - L.y0) * L.inv_cell;
     if (!(fx1 >= 0.0f && fy1 >= 0.0f && fx0 < float(L.w) && fy0 < float(L.h))) return false;
-    const int tx0 = int(std::max(fx0, 0.0f)) / kTile, tx1 = int(std::min(fx1, float(L.w - 1))) / kTile;
-    const int ty0 = int(std::max(fy0, 0.0f)) / kTile, ty1 = int(std::min(fy1, float(L.h - 1))) / kTile;
+    const int tx0 = int(std::max(fx0, 0.0f)) / kTile;
+    const int tx1 = int(std::min(fx1, float(L.w - 1))) / kTile;
+    const int ty0 = int(std::max(fy0, 0.0f)) / kTile;
+    const int ty1 = int(std::min(fy1, float(L.h - 1))) / kTile;
     const float zlo = z + l.z_lo, zhi = z + l.z_hi;
     const glm::vec2* tiles = &buf.tiles[L.first_tile];
     for (int ty = ty0; ty <= ty1; ++ty)

@@ -166,6 +166,9 @@ void check_attribute_sizes(const std::string& path, int version) {
   }
 }
 
+/// The refusal of a deep image, or of a multi-part file's deep part.
+constexpr const char* kDeepData = "the image holds deep data, which a map cannot be read from";
+
 /// The most bytes the library may hold unpacked for one block of scan lines
 /// or one tile: a few times the largest block a real map has (a 16384-wide
 /// RGBA float map in DWAB's blocks of 256 lines takes 64 MiB).
@@ -200,8 +203,7 @@ void check_part(const std::string& path, const Imf::Header& header, bool multipa
                 std::int64_t file_size) {
   check_window(path, header.displayWindow(), "display");
   check_window(path, header.dataWindow(), "data");
-  if (header.hasType() && Imf::isDeepData(header.type()))
-    refuse(path, "the image holds deep data, which a map cannot be read from");
+  if (header.hasType() && Imf::isDeepData(header.type())) refuse(path, kDeepData);
 
   std::int64_t pixel_bytes = 0;  // unpacked, as the library counts them
   for (auto it = header.channels().begin(); it != header.channels().end(); ++it)
@@ -267,8 +269,7 @@ void check_header(const std::string& path) {
   if (Imf::getVersion(version) != Imf::EXR_VERSION || !Imf::supportsFlags(Imf::getFlags(version)))
     return;
   const bool multipart = Imf::isMultiPart(version);
-  if (!multipart && Imf::isNonImage(version))
-    refuse(path, "the image holds deep data, which a map cannot be read from");
+  if (!multipart && Imf::isNonImage(version)) refuse(path, kDeepData);
   check_attribute_sizes(path, version);
   Imf::StdIFStream is(path.c_str());
   is.seekg(8);
