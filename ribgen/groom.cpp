@@ -759,7 +759,7 @@ Groom read_groom(const std::string& path) {
                [&](const json& y, K ky) { s.skin_offset = r.real(y, ky, Range::within(0.0, 1.0)); });
     });
     optional(v, k, "interpenetration", [&](const json& x, K kk) {
-      r.object(x, kk, {"enabled", "gap", "iterations"});
+      r.object(x, kk, {"enabled", "gap", "iterations", "sheet_barbs"});
       optional(x, kk, "enabled",
                [&](const json& y, K ky) { s.interpenetration = r.boolean(y, ky); });
       optional(x, kk, "gap", [&](const json& y, K ky) {
@@ -767,6 +767,9 @@ Groom read_groom(const std::string& path) {
       });
       optional(x, kk, "iterations", [&](const json& y, K ky) {
         s.interpenetration_iterations = r.int32(y, ky, 0, 1000);
+      });
+      optional(x, kk, "sheet_barbs", [&](const json& y, K ky) {
+        s.interpenetration_sheet_barbs = r.int32(y, ky, 2, kMaxSheetBarbs);
       });
     });
     optional(v, k, "coherence", [&](const json& x, K kk) {

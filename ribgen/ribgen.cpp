@@ -638,6 +638,7 @@ FrameStats Generator::write_frame(int frame) const {
     InterpenetrationOptions io = default_options(all);
     if (solvers.interpenetration_gap > 0.0f) io.gap = solvers.interpenetration_gap;
     io.iterations = solvers.interpenetration_iterations;
+    io.sheet_barbs = solvers.interpenetration_sheet_barbs;
     // The barb solver after every round's moves: the skin has the last word
     // on every feather interpenetration turned (the CVs of its first sample
     // left inside, counted at its last call).

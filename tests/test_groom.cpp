@@ -519,7 +519,7 @@ TEST_F(GroomTest, Solvers) {
   json g = minimal();
   g["solvers"] = json::parse(R"({
     "barbs": {"enabled": false, "offset": 0.05},
-    "interpenetration": {"enabled": true, "gap": 0.002, "iterations": 12},
+    "interpenetration": {"enabled": true, "gap": 0.002, "iterations": 12, "sheet_barbs": 20},
     "coherence": {"enabled": false, "max_turn": 30},
     "slide": {"enabled": true},
     "dynamics": {"enabled": true, "particles": 5, "substeps": 4, "damping": 0.2,
@@ -531,6 +531,7 @@ TEST_F(GroomTest, Solvers) {
   EXPECT_TRUE(r.solvers.interpenetration);
   EXPECT_FLOAT_EQ(r.solvers.interpenetration_gap, 0.002f);
   EXPECT_EQ(r.solvers.interpenetration_iterations, 12);
+  EXPECT_EQ(r.solvers.interpenetration_sheet_barbs, 20);
   EXPECT_FALSE(r.solvers.coherence);
   EXPECT_FLOAT_EQ(r.solvers.max_turn, 30.0f);
   EXPECT_TRUE(r.solvers.slide);
@@ -557,6 +558,10 @@ TEST_F(GroomTest, Solvers) {
   expect_error(with(R"({"slide": true})"), "solvers.slide", "object");
   expect_error(with(R"({"slid": {}})"), "solvers.slid", "unknown key");
   expect_error(with(R"({"coherence": {"max_turn": 200}})"), "solvers.coherence.max_turn", "");
+  expect_error(with(R"({"interpenetration": {"sheet_barbs": 1}})"),
+               "solvers.interpenetration.sheet_barbs", "");
+  expect_error(with(R"({"interpenetration": {"sheet_barbs": 65}})"),
+               "solvers.interpenetration.sheet_barbs", "");
 }
 
 TEST_F(GroomTest, VersionIsCheckedFirst) {

@@ -5,6 +5,7 @@
 
 #include "feathers/dynamics.h"
 #include "feathers/input_error.h"
+#include "feathers/interpenetration.h"
 #include "feathers/texture_map.h"
 #include "feathers/vane.h"
 
@@ -116,6 +117,8 @@ struct SolverSettings {
   /// scene units; 0: from the feathers' size.
   float interpenetration_gap = 0.0f;
   int interpenetration_iterations = 64;
+  /// Barbs a side of the sheets it sees (InterpenetrationOptions::sheet_barbs).
+  int interpenetration_sheet_barbs = kDefaultSheetBarbs;
   bool coherence = true;       ///< limit how far a follicle's frame turns in one frame
   float max_turn = 15.0f;      ///< degrees per frame, beyond the turn of the skin around the follicle
   /// Feathers follow the skin around them (patch_rotation from the rest
