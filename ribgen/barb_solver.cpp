@@ -26,11 +26,15 @@ float target_distance(float offset, const glm::vec3& p) {
 
 // Pushes p out to `offset`, starting from its closest hit h and whether it
 // is inside (h is left at the last hit); returns whether it is inside the
-// skin at the end.
-bool push_out(glm::vec3& p, const SkinQuery& skin, float offset, ClosestHit& h, bool in) {
-  for (int iter = 0; iter < kMaxIterations; ++iter) {
+// skin at the end, and sets `settled` to whether it is at least the offset
+// outside there.
+bool push_out(glm::vec3& p, const SkinQuery& skin, float offset, ClosestHit& h, bool in,
+              bool& settled) {
+  settled = false;
+  for (int iter = 0;; ++iter) {
     const float sd = in ? -h.distance : h.distance;
-    if (sd >= offset) break;
+    settled = sd >= offset;
+    if (settled || iter == kMaxIterations) break;
     // The signed distance grows along g (away from the closest point outside,
     // toward it inside); along the normal n it grows by about dot(n, g) per unit.
     float cosine = 1.0f;
@@ -51,18 +55,34 @@ void check_finite(const glm::vec3& p) {
 
 }  // namespace
 
-BarbSolverStats solve_barbs(Feather& f, const SkinQuery& skin, float offset) {
+BarbSolverStats solve_barbs(Feather& f, const SkinQuery& skin, float offset,
+                            BarbSolverMemo* memo) {
   if (!std::isfinite(offset)) throw std::invalid_argument("solve_barbs: a non-finite offset");
   BarbSolverStats stats;
-  for (FeatherPose& pose : f.poses) {
+  for (std::size_t pi = 0; pi < f.poses.size(); ++pi) {
+    FeatherPose& pose = f.poses[pi];
+    BarbSolverMemo* m = memo ? &memo[pi] : nullptr;
+    const bool recall = m && m->valid && m->offset == offset;
+    if (m && !recall) {
+      m->valid = false;  // until every entry holds this offset's answer
+      m->offset = offset;
+    }
     // Each query starts from the triangle closest to the last point: the
     // same answers, found faster.
     int hint = -1;
-    for (int i = 1; i < 4; ++i) {
-      check_finite(pose.rachis[std::size_t(i)]);
+    for (std::size_t i = 0; i < 3; ++i) {
+      const glm::vec3& p = pose.rachis[i + 1];
+      check_finite(p);
       ++stats.rachis_cvs;
       bool in = false;
-      hint = skin.closest(pose.rachis[std::size_t(i)], in, hint).triangle;
+      if (recall && p == m->rachis[i])
+        in = m->rachis_in[i] != 0;
+      else
+        hint = skin.closest(p, in, hint).triangle;
+      if (m) {
+        m->rachis[i] = p;
+        m->rachis_in[i] = in ? 1 : 0;
+      }
       if (in) ++stats.rachis_inside;
     }
     for (int side = 0; side < 2; ++side) {
@@ -74,6 +94,13 @@ BarbSolverStats solve_barbs(Feather& f, const SkinQuery& skin, float offset) {
           const glm::vec3 original = barb[i];
           check_finite(original);
           ++stats.cvs;
+          glm::vec3* left = m ? &m->cvs[std::size_t(side)][std::size_t(k)][i - 1] : nullptr;
+          std::uint8_t* found = m ? &m->state[std::size_t(side)][std::size_t(k)][i - 1] : nullptr;
+          // Where the last solve left it, settled: the same answer again.
+          if (recall && !carrying && original == *left && (*found & BarbSolverMemo::kSettled)) {
+            if (*found & BarbSolverMemo::kInside) ++stats.inside_before, ++stats.inside_after;
+            continue;
+          }
           glm::vec3 p = original;
           bool in = false;
           ClosestHit h = skin.closest(p, in, hint);
@@ -82,8 +109,14 @@ BarbSolverStats solve_barbs(Feather& f, const SkinQuery& skin, float offset) {
             p += carry;
             h = skin.closest(p, in, h.triangle);
           }
-          in = push_out(p, skin, offset, h, in);
+          bool settled = false;
+          in = push_out(p, skin, offset, h, in, settled);
           hint = h.triangle;
+          if (m) {
+            *left = p;
+            *found = std::uint8_t((in ? BarbSolverMemo::kInside : 0) |
+                                  (settled ? BarbSolverMemo::kSettled : 0));
+          }
           if (in) ++stats.inside_after;
           if (p != original) {
             ++stats.moved;
@@ -94,6 +127,7 @@ BarbSolverStats solve_barbs(Feather& f, const SkinQuery& skin, float offset) {
         }
       }
     }
+    if (m) m->valid = true;
   }
   return stats;
 }

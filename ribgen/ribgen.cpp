@@ -606,14 +606,27 @@ FrameStats Generator::write_frame(int frame) const {
         skins.emplace_back(mesh, sample_points[k], sample_normals[k]);
     kept.get().key = skin_key_;
   }
+  // What the barb solver found of each feather (all systems in order) and
+  // sample, kept for interpenetration, which solves again every feather it
+  // moves: the CVs it left where they were are not queried again.
+  const bool memorize = solvers.barbs && solvers.interpenetration;
+  std::vector<BarbSolverMemo> memos;
+  if (memorize) {
+    std::size_t count = 0;
+    for (const auto& system_feathers : feathers) count += system_feathers.size();
+    memos.resize(count * times.size());
+  }
+  auto memo = [&](std::size_t feather, std::size_t k) {
+    return memorize ? &memos[feather * times.size() + k] : nullptr;
+  };
   // Solves one feather; returns the CVs inside the skin before and after.
-  auto solve_skin = [&](Feather& f) {
+  auto solve_skin = [&](Feather& f, std::size_t index) {
     std::pair<std::size_t, std::size_t> inside{0, 0};
     const float offset = solvers.skin_offset * bezier_arc_length(f.poses[0].rachis);
     for (std::size_t k = 0; k < f.poses.size(); ++k) {
       Feather one = f;
       one.poses = {f.poses[k]};
-      const BarbSolverStats bs = solve_barbs(one, skins[k], offset);
+      const BarbSolverStats bs = solve_barbs(one, skins[k], offset, memo(index, k));
       if (k == 0) inside = {bs.inside_before, bs.inside_after};
       f.poses[k] = one.poses[0];
     }
@@ -623,7 +636,7 @@ FrameStats Generator::write_frame(int frame) const {
   if (solvers.barbs)
     for (auto& system_feathers : feathers)
       for (Feather& f : system_feathers) {
-        const auto inside = solve_skin(f);
+        const auto inside = solve_skin(f, inside_after.size());
         st.cvs_inside_skin_before += inside.first;
         st.cvs_inside_skin_after += inside.second;
         inside_after.push_back(inside.second);
@@ -646,12 +659,14 @@ FrameStats Generator::write_frame(int frame) const {
     std::vector<std::size_t> inside_last(all.size(), kUncounted);
     if (solvers.barbs)
       io.constrain = [&](Feather& f, std::size_t k) {
+        const std::size_t index = std::size_t(&f - all.data());
         Feather one = f;
         one.poses = {f.poses[k]};
         const BarbSolverStats bs =
-            solve_barbs(one, skins[k], solvers.skin_offset * bezier_arc_length(f.poses[0].rachis));
+            solve_barbs(one, skins[k], solvers.skin_offset * bezier_arc_length(f.poses[0].rachis),
+                        memo(index, k));
         f.poses[k] = one.poses[0];
-        if (k == 0) inside_last[std::size_t(&f - all.data())] = bs.inside_after;
+        if (k == 0) inside_last[index] = bs.inside_after;
       };
     lap(clock);
     // The measures on the vanes: close pairs, and the skin's vertices that

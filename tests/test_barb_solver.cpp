@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 namespace {
 
@@ -179,6 +180,65 @@ TEST(BarbSolver, CarriesTheOuterBarbWithAPushedCv) {
       EXPECT_LT(glm::length((b[2] - b[1]) - (a[2] - a[1])), 1e-5f);
       EXPECT_LT(glm::length((b[3] - b[2]) - (a[3] - a[2])), 1e-5f);
     }
+}
+
+bool same_poses(const Feather& a, const Feather& b) {
+  return a.poses.size() == b.poses.size() &&
+         std::memcmp(a.poses.data(), b.poses.data(), sizeof(FeatherPose) * a.poses.size()) == 0;
+}
+
+void expect_same_stats(const BarbSolverStats& a, const BarbSolverStats& b) {
+  EXPECT_EQ(a.cvs, b.cvs);
+  EXPECT_EQ(a.inside_before, b.inside_before);
+  EXPECT_EQ(a.inside_after, b.inside_after);
+  EXPECT_EQ(a.moved, b.moved);
+  EXPECT_EQ(a.rachis_cvs, b.rachis_cvs);
+  EXPECT_EQ(a.rachis_inside, b.rachis_inside);
+}
+
+// A memo changes no result: a solve with it gives, bit for bit, what a solve
+// without it gives, after some barbs moved into the skin and with another
+// offset; and it is read: a CV where it was left is not queried again.
+TEST(BarbSolver, MemoOfTheLastSolveChangesNoResult) {
+  const Mesh m = uv_sphere(kRadius, 48, 24);
+  const SkinQuery skin(m, m.points, vertex_normals(m, m.points));
+  const float offset = 0.02f;
+  Feather f = feather_on_sphere({0.6f, -0.48f, 0.64f}, 0.8f, 0.1f);
+  std::vector<BarbSolverMemo> memo(f.poses.size());
+
+  Feather plain = f;
+  const BarbSolverStats first = solve_barbs(f, skin, offset, memo.data());
+  expect_same_stats(first, solve_barbs(plain, skin, offset));
+  EXPECT_TRUE(same_poses(f, plain));
+  ASSERT_GT(first.inside_before, 0u);
+  EXPECT_TRUE(memo[0].valid && memo[1].valid);
+
+  // Two barbs of the first pose turned back into the skin, one of the
+  // second pose's rachis CVs moved: solved again, with and without.
+  const glm::vec3 n = glm::normalize(glm::vec3(0.6f, -0.48f, 0.64f));
+  for (int k : {1, 3})
+    for (std::size_t i = 2; i < 4; ++i) f.poses[0].barbs[0][std::size_t(k)][i] -= 0.3f * n;
+  f.poses[1].rachis[2] += 0.01f * n;
+  plain = f;
+  const BarbSolverStats second = solve_barbs(f, skin, offset, memo.data());
+  expect_same_stats(second, solve_barbs(plain, skin, offset));
+  EXPECT_TRUE(same_poses(f, plain));
+  EXPECT_GT(second.moved, 0u);
+
+  // Another offset: the memo starts afresh.
+  plain = f;
+  expect_same_stats(solve_barbs(f, skin, 0.05f, memo.data()), solve_barbs(plain, skin, 0.05f));
+  EXPECT_TRUE(same_poses(f, plain));
+  EXPECT_EQ(memo[0].offset, 0.05f);
+
+  // It is read: told that a CV where it was left lies inside, settled, a
+  // solve of the same offset believes it (and a solve of another does not).
+  memo[0].state[1][0][2] = BarbSolverMemo::kInside | BarbSolverMemo::kSettled;
+  Feather g = f;
+  EXPECT_EQ(solve_barbs(g, skin, 0.05f, memo.data()).inside_before, 1u);
+  memo[0].state[1][0][2] = BarbSolverMemo::kInside | BarbSolverMemo::kSettled;
+  g = f;
+  EXPECT_EQ(solve_barbs(g, skin, 0.04f, memo.data()).inside_before, 0u);
 }
 
 TEST(BarbSolver, RefusesANonFiniteOffset) {

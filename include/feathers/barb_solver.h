@@ -9,7 +9,11 @@
 #include "feathers/feather.h"
 #include "feathers/skin_query.h"
 
+#include <glm/vec3.hpp>
+
+#include <array>
 #include <cstddef>
+#include <cstdint>
 
 namespace feathers {
 FEATHERS_NAMESPACE_BEGIN
@@ -23,6 +27,24 @@ struct BarbSolverStats {
   std::size_t moved = 0;          ///< of them, changed by the solver
   std::size_t rachis_cvs = 0;     ///< rachis CVs examined (1..3 of each pose)
   std::size_t rachis_inside = 0;  ///< of them, inside the skin (never moved)
+};
+
+/// One pose's CVs as the last solve_barbs() left them, with what it found
+/// at each, so that a solve of the same pose again, against the same skin
+/// and offset, queries only the CVs that have moved since: a CV exactly
+/// where the last solve left it, settled there, gets the same answer and
+/// stays (a query's answer depends on the point and the skin alone). ribgen keeps one per feather and motion sample through a frame's
+/// interpenetration, which solves again every feather it moves.
+struct BarbSolverMemo {
+  static constexpr std::uint8_t kInside = 1, kSettled = 2;
+  bool valid = false;   ///< set by the first solve that fills it
+  float offset = 0.0f;  ///< the offset it was filled with (another starts it afresh)
+  std::array<glm::vec3, 3> rachis{};        ///< CVs 1..3
+  std::array<std::uint8_t, 3> rachis_in{};  ///< whether each was inside
+  /// Per side, control barb and CV 1..3: where it was left, and kInside
+  /// and kSettled (at least the offset outside, so a solve leaves it).
+  std::array<std::array<std::array<glm::vec3, 3>, Limits::kMaxControlBarbs>, 2> cvs{};
+  std::array<std::array<std::array<std::uint8_t, 3>, Limits::kMaxControlBarbs>, 2> state{};
 };
 
 /// Keeps every control-barb CV but the root (CV 0, on the rachis) at a
@@ -43,7 +65,13 @@ struct BarbSolverStats {
 ///
 /// Rachis CVs 1..3 are counted (rachis_cvs, rachis_inside) and never moved.
 /// Throws std::invalid_argument for a non-finite offset or CV.
-BarbSolverStats solve_barbs(Feather& f, const SkinQuery& skin, float offset);
+///
+/// `memo`, when given, is an array of one BarbSolverMemo per pose, read
+/// (where valid, for the same offset) and written by the solve: the results
+/// are exactly those of a solve without it, provided every valid memo was
+/// written by a solve of the same pose against the same skin.
+BarbSolverStats solve_barbs(Feather& f, const SkinQuery& skin, float offset,
+                            BarbSolverMemo* memo = nullptr);
 
 /// The control-barb CVs but the roots, of every pose and side, strictly
 /// inside the skin (the count solve_barbs() reports as inside_*).
