@@ -138,6 +138,10 @@ constexpr int kPoints = kSteps + 1;
 constexpr float kMinCos = 0.2f;
 /// Cells per side of a raster's tile (see Buffers::tiles).
 constexpr int kTile = 4;
+/// Probes of a row culled together by the sphere around them: half a row,
+/// whose sphere is half as wide as the row's (fewer lines are tried than
+/// with whole rows, for twice the tests of spheres).
+constexpr int kGroup = 4;
 
 /// A probe: its side, row and step j, or side -1 on the rachis (j = 1..3
 /// at t = j / 3); whether it found a vane too close.
@@ -1047,8 +1051,8 @@ InterpenetrationStats resolve_interpenetration(std::vector<Feather>& feathers,
         probes.clear();
         points.clear();
         groups.clear();
-        // The probes in groups (the rachis's, then a row's), each with the
-        // sphere around its points.
+        // The probes in groups (the rachis's, then kGroup at a time along
+        // each row), each with the sphere around its points.
         auto group = [&](std::size_t from) {
           glm::vec3 lo = points[from], hi = points[from];
           for (std::size_t k = from; k < points.size(); ++k) {
@@ -1066,13 +1070,16 @@ InterpenetrationStats resolve_interpenetration(std::vector<Feather>& feathers,
         for (int side = 0; side < 2; ++side) {
           const std::uint32_t first = s.first_vertex[2 * i + std::uint32_t(side)];
           for (std::size_t row = 0; row < s.rows(i, side); ++row) {
-            const std::size_t from = points.size();
+            std::size_t from = points.size();
             for (int j = 1; j < kPoints; ++j) {
               probes.push_back({std::int8_t(side), std::uint8_t(j), std::uint16_t(row), false});
               const glm::vec3& q = s.buf.local[first + row * kPoints + std::size_t(j)];
               points.push_back(L0.origin + q.x * L0.ex + q.y * L0.ey + q.z * L0.ez);
+              if (j % kGroup == 0 || j == kSteps) {
+                group(from);
+                from = points.size();
+              }
             }
-            group(from);
           }
         }
         cast += probes.size();

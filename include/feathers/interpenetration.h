@@ -88,7 +88,8 @@
 //    that most meetings are decided by one raster cell and one plane. The
 //    sheets a probe may meet are found in a uniform grid of the sheets'
 //    boxes (about the median box in size), never by testing all pairs; a
-//    feather's probes are culled a row at a time by the sphere around them.
+//    feather's probes are culled half a row at a time by the sphere around
+//    them.
 //
 // The result depends only on the feathers' geometry and ids: the same for
 // any permutation of the input vector and any thread count (each lift is a
