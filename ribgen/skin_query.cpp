@@ -167,15 +167,19 @@ struct SkinQuery::Impl {
     int triangle = -1;
   };
   int walk_toward(const glm::vec3& p, int t) const;
+  /// The margin farther() allows a query point for the rounding of its
+  /// bound: the traversal's slack and 1e-5 of the point's coordinates.
+  static float margin(const RTCPointQuery* q, double slack) {
+    return float(slack) + 1e-5f * (std::fabs(q->x) + std::fabs(q->y) + std::fabs(q->z));
+  }
   /// Whether slab's triangle is surely farther from the query's point than
-  /// sqrt(d2) plus slack.
-  static bool farther(const Slab& slab, const RTCPointQuery* q, double d2, double slack) {
+  /// a distance d: `reach2` is (d + margin())^2, and the bound less the
+  /// margin passes d where the bound's square passes reach2.
+  static bool farther(const Slab& slab, const RTCPointQuery* q, float reach2) {
     const auto dot = [q](const glm::vec4& a) { return a.x * q->x + a.y * q->y + a.z * q->z - a.w; };
     const float h = dot(slab.plane);
     const float out = std::max({dot(slab.edge[0]), dot(slab.edge[1]), dot(slab.edge[2]), 0.0f});
-    const float margin = float(slack) + 1e-5f * (std::fabs(q->x) + std::fabs(q->y) + std::fabs(q->z));
-    const float lower = std::sqrt(h * h + out * out) - margin;
-    return lower > 0.0f && double(lower) * double(lower) > d2;
+    return h * h + out * out > reach2;
   }
   Result query(const glm::vec3& p, int hint = -1) const;
   ClosestHit hit(const glm::vec3& p, const Result& r) const;
@@ -339,6 +343,13 @@ float search_radius(double d2, double slack) {
   return std::nextafter(float(radius), std::numeric_limits<float>::infinity());
 }
 
+/// farther()'s reach2 for a best so far at squared distance d2: (sqrt(d2) +
+/// margin)^2, rounded up to a float.
+float reach2(double d2, float margin) {
+  const double r = std::sqrt(d2) + double(margin);
+  return std::nextafter(float(r * r), std::numeric_limits<float>::infinity());
+}
+
 }  // namespace
 
 /// From triangle t across the edge beyond which p's projection on its plane
@@ -379,9 +390,11 @@ SkinQuery::Impl::Result SkinQuery::Impl::query(const glm::vec3& p, int hint) con
     glm::dvec3 p;
     double slack;
     Result* result;
+    float margin;  // farther()'s, for this point
+    float reach2;  // farther()'s, for the best so far
   };
   Result r;
-  QueryState state{this, glm::dvec3(p), 0.0, &r};
+  QueryState state{this, glm::dvec3(p), 0.0, &r, 0.0f, std::numeric_limits<float>::infinity()};
   // The BVH culls nodes in single precision: the radius keeps a slack of a
   // few ulps of the coordinates (and a relative 1e-6) so that the triangle
   // with the smallest (distance, index) is never culled, whatever the BVH.
@@ -394,6 +407,7 @@ SkinQuery::Impl::Result SkinQuery::Impl::query(const glm::vec3& p, int hint) con
   q.z = p.z;
   q.time = 0.0f;
   q.radius = std::numeric_limits<float>::infinity();
+  state.margin = margin(&q, state.slack);
   // A hint starts the search at its triangle's distance (with the same
   // slack), so that only the triangles at most that far are looked at: the
   // answer is the same, the (distance, index) least of them all.
@@ -404,6 +418,7 @@ SkinQuery::Impl::Result SkinQuery::Impl::query(const glm::vec3& p, int hint) con
     r.d2 = glm::dot(d, d);
     r.triangle = hint;
     q.radius = search_radius(r.d2, state.slack);
+    state.reach2 = reach2(r.d2, state.margin);
   }
   RTCPointQueryContext context;
   rtcInitPointQueryContext(&context);
@@ -414,7 +429,7 @@ SkinQuery::Impl::Result SkinQuery::Impl::query(const glm::vec3& p, int hint) con
     const int t = int(args->primID);
     // Farther than the best so far by the triangle's slab (with room for
     // this test's rounding): passed over without its exact closest point.
-    if (res->triangle >= 0 && m.farther(m.slabs[std::size_t(t)], args->query, res->d2, s->slack))
+    if (res->triangle >= 0 && m.farther(m.slabs[std::size_t(t)], args->query, s->reach2))
       return false;
     const TriangleClosest c = closest_on_triangle(s->p, m.vertex(t, 0), m.vertex(t, 1), m.vertex(t, 2));
     const glm::dvec3 d = s->p - c.point;
@@ -423,6 +438,7 @@ SkinQuery::Impl::Result SkinQuery::Impl::query(const glm::vec3& p, int hint) con
       res->c = c;
       res->d2 = d2;
       res->triangle = t;
+      s->reach2 = reach2(d2, s->margin);
       const float rf = search_radius(d2, s->slack);
       if (rf < args->query->radius) {
         args->query->radius = rf;
