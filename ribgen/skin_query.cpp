@@ -360,18 +360,15 @@ int SkinQuery::Impl::walk_toward(const glm::vec3& p, int t) const {
   constexpr int kSteps = 8;
   int previous = -1;
   for (int step = 0; step < kSteps; ++step) {
-    const std::size_t at = 3 * std::size_t(t);
-    const glm::vec3 v[3] = {points[indices[at]], points[indices[at + 1]], points[indices[at + 2]]};
-    const glm::vec3 n = glm::cross(v[1] - v[0], v[2] - v[0]);
+    // How far outside each edge the projection lies, by the lines of the
+    // triangle's slab (all zero for a degenerate triangle: no step).
+    const Slab& slab = slabs[std::size_t(t)];
     int out = -1;
     float worst = 0.0f;
     for (int k = 0; k < 3; ++k) {
-      const glm::vec3 e = v[(k + 1) % 3] - v[k];
-      const float l2 = glm::dot(e, e);
-      if (!(l2 > 0.0f)) continue;
-      // How far inside edge k the projection lies, times |n|.
-      const float side = glm::dot(glm::cross(e, p - v[k]), n) / std::sqrt(l2);
-      if (side < worst) worst = side, out = k;
+      const glm::vec4& e = slab.edge[k];
+      const float side = e.x * p.x + e.y * p.y + e.z * p.z - e.w;
+      if (side > worst) worst = side, out = k;
     }
     if (out < 0) break;
     const int next = across[std::size_t(t)][std::size_t(out)];
