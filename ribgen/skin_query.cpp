@@ -177,9 +177,10 @@ struct SkinQuery::Impl {
   /// margin passes d where the bound's square passes reach2.
   static bool farther(const Slab& slab, const RTCPointQuery* q, float reach2) {
     const auto dot = [q](const glm::vec4& a) { return a.x * q->x + a.y * q->y + a.z * q->z - a.w; };
-    const float h = dot(slab.plane);
+    const float h = dot(slab.plane), h2 = h * h;
+    if (h2 > reach2) return true;  // its plane alone is too far
     const float out = std::max({dot(slab.edge[0]), dot(slab.edge[1]), dot(slab.edge[2]), 0.0f});
-    return h * h + out * out > reach2;
+    return h2 + out * out > reach2;
   }
   Result query(const glm::vec3& p, int hint = -1) const;
   ClosestHit hit(const glm::vec3& p, const Result& r) const;
