@@ -1048,36 +1048,38 @@ InterpenetrationStats resolve_interpenetration(std::vector<Feather>& feathers,
         const FeatherPose& p = s.feather(i).poses[s.pose];
         const glm::vec3 normal = p.skin_normal;
         const Layer& L0 = s.layers[2 * i];
-        probes.clear();
-        points.clear();
-        groups.clear();
         // The probes in groups (the rachis's, then kGroup at a time along
         // each row), each with the sphere around its points.
+        const std::size_t count = 3 + std::size_t(kSteps) * (s.rows(i, 0) + s.rows(i, 1));
+        probes.resize(count);
+        points.resize(count);
+        groups.clear();
+        std::size_t at = 0;
         auto group = [&](std::size_t from) {
           glm::vec3 lo = points[from], hi = points[from];
-          for (std::size_t k = from; k < points.size(); ++k) {
+          for (std::size_t k = from; k < at; ++k) {
             lo = glm::min(lo, points[k]);
             hi = glm::max(hi, points[k]);
           }
-          groups.push_back({std::uint32_t(from), std::uint32_t(points.size()), 0.5f * (lo + hi),
+          groups.push_back({std::uint32_t(from), std::uint32_t(at), 0.5f * (lo + hi),
                             0.5f * glm::length(hi - lo)});
         };
         for (int j = 1; j < 4; ++j) {
-          probes.push_back({-1, std::uint8_t(j), 0, false});
-          points.push_back(bezier_eval(p.rachis, kThirds[j]));
+          probes[at] = {-1, std::uint8_t(j), 0, false};
+          points[at++] = bezier_eval(p.rachis, kThirds[j]);
         }
         group(0);
         for (int side = 0; side < 2; ++side) {
           const std::uint32_t first = s.first_vertex[2 * i + std::uint32_t(side)];
           for (std::size_t row = 0; row < s.rows(i, side); ++row) {
-            std::size_t from = points.size();
+            std::size_t from = at;
             for (int j = 1; j < kPoints; ++j) {
-              probes.push_back({std::int8_t(side), std::uint8_t(j), std::uint16_t(row), false});
+              probes[at] = {std::int8_t(side), std::uint8_t(j), std::uint16_t(row), false};
               const glm::vec3& q = s.buf.local[first + row * kPoints + std::size_t(j)];
-              points.push_back(L0.origin + q.x * L0.ex + q.y * L0.ey + q.z * L0.ez);
+              points[at++] = L0.origin + q.x * L0.ex + q.y * L0.ey + q.z * L0.ez;
               if (j % kGroup == 0 || j == kSteps) {
                 group(from);
-                from = points.size();
+                from = at;
               }
             }
           }
