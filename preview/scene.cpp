@@ -7,8 +7,8 @@
 #include "feathers/ri_stub.h"
 #include "feathers/rib_reader.h"
 #include "feathers/shading.h"
+#include "feathers/texture_map.h"
 
-#include <ImfRgbaFile.h>
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
@@ -147,20 +147,22 @@ struct Texture {
   }
 };
 
-/// Reads an OpenEXR image into t. False when it is not one.
+/// Reads an OpenEXR image into t, as the painted maps are read (the same
+/// checks of its headers before the library allocates anything, the same
+/// limits). False when it is not one, or not a readable one.
 bool load_exr(const std::string& path, Texture& t) {
   try {
-    Imf::RgbaInputFile file(path.c_str());
-    const auto dw = file.dataWindow();
-    t.width = dw.max.x - dw.min.x + 1;
-    t.height = dw.max.y - dw.min.y + 1;
-    if (t.width < 1 || t.height < 1) return false;
-    std::vector<Imf::Rgba> px(std::size_t(t.width) * std::size_t(t.height));
-    file.setFrameBuffer(px.data() - dw.min.x - std::ptrdiff_t(dw.min.y) * t.width, 1,
-                        std::size_t(t.width));
-    file.readPixels(dw.min.y, dw.max.y);
+    const TextureMap map = TextureMap::load(path);
+    if (map.width() < 1 || map.height() < 1) return false;
+    t.width = map.width();
+    t.height = map.height();
     t.rgb.clear();
-    for (const Imf::Rgba& p : px) t.rgb.insert(t.rgb.end(), {float(p.r), float(p.g), float(p.b)});
+    t.rgb.reserve(std::size_t(t.width) * std::size_t(t.height) * 3);
+    for (int y = 0; y < t.height; ++y)
+      for (int x = 0; x < t.width; ++x) {
+        const glm::vec4& c = map.texel(x, y);
+        t.rgb.insert(t.rgb.end(), {c.r, c.g, c.b});
+      }
     return true;
   } catch (const std::exception&) {
     return false;

@@ -418,11 +418,8 @@ glm::vec4 TextureMap::sample(const glm::vec2& uv) const {
   const int x0 = int(fx), y0 = int(fy);
   const int x1 = std::min(x0 + 1, width_ - 1), y1 = std::min(y0 + 1, height_ - 1);
   const float ax = fx - float(x0), ay = fy - float(y0);
-  auto at = [&](int x, int y) {
-    return texels_[std::size_t(y) * std::size_t(width_) + std::size_t(x)];
-  };
-  const glm::vec4 top = at(x0, y0) * (1.0f - ax) + at(x1, y0) * ax;
-  const glm::vec4 bottom = at(x0, y1) * (1.0f - ax) + at(x1, y1) * ax;
+  const glm::vec4 top = texel(x0, y0) * (1.0f - ax) + texel(x1, y0) * ax;
+  const glm::vec4 bottom = texel(x0, y1) * (1.0f - ax) + texel(x1, y1) * ax;
   return top * (1.0f - ay) + bottom * ay;
 }
 

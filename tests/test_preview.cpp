@@ -455,6 +455,20 @@ TEST(PreviewRib, FeatherTextureIsLookedUpAtST) {
   ASSERT_EQ(st.warnings.size(), 1u);
   EXPECT_NE(st.warnings[0].find("nowhere.tex"), std::string::npos);
   EXPECT_NEAR(im.at(23, 28)[2], im.at(23, 28)[3], 1e-3f);  // white
+  // Textures are read as the painted maps are, within their limits: one
+  // larger than FEATHERS_MAX_MAP_TEXELS allows is refused before the
+  // library reads it, and drawn without, like one that is not an image.
+  ASSERT_EQ(::setenv("FEATHERS_MAX_MAP_TEXELS", "1", 1), 0);
+  const bool rendered = render(dir + "/frame.rib", im, st, error);
+  ASSERT_EQ(::unsetenv("FEATHERS_MAX_MAP_TEXELS"), 0);
+  ASSERT_TRUE(rendered) << error;
+  ASSERT_EQ(st.warnings.size(), 1u);
+  EXPECT_NE(st.warnings[0].find("barb.tex"), std::string::npos);
+  EXPECT_NEAR(im.at(23, 28)[2], im.at(23, 28)[3], 1e-3f);  // white, not red
+  write(dir + "/barb.exr", "v/1\x01 not an EXR");
+  ASSERT_TRUE(render(dir + "/frame.rib", im, st, error)) << error;
+  ASSERT_EQ(st.warnings.size(), 1u);
+  EXPECT_NEAR(im.at(23, 28)[2], im.at(23, 28)[3], 1e-3f);
 }
 
 TEST(PreviewRib, LightsBelongToTheAttributeState) {

@@ -7,6 +7,7 @@
 #include <glm/vec2.hpp>
 #include <glm/vec4.hpp>
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,10 @@ class TextureMap {
   TextureMap(int width, int height, std::vector<glm::vec4> texels, std::string name = {});
 
   glm::vec4 sample(const glm::vec2& uv) const;
+  /// The texel in column x of row y (row 0 at the top), both in range.
+  const glm::vec4& texel(int x, int y) const {
+    return texels_[std::size_t(y) * std::size_t(width_) + std::size_t(x)];
+  }
   int width() const { return width_; }
   int height() const { return height_; }
   const std::string& name() const { return name_; }
