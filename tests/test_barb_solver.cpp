@@ -79,6 +79,12 @@ std::size_t brute_inside_rachis_cvs(const Mesh& m, const Feather& f) {
   return n;
 }
 
+// Whether two feathers' poses are the same, bit for bit.
+bool same_poses(const Feather& a, const Feather& b) {
+  return a.poses.size() == b.poses.size() &&
+         std::memcmp(a.poses.data(), b.poses.data(), sizeof(FeatherPose) * a.poses.size()) == 0;
+}
+
 class BarbSolverFacing : public ::testing::TestWithParam<glm::vec3> {};
 
 TEST_P(BarbSolverFacing, PushesBarbsGrownIntoTheSkinOut) {
@@ -124,7 +130,7 @@ TEST_P(BarbSolverFacing, PushesBarbsGrownIntoTheSkinOut) {
   Feather again = f;
   const BarbSolverStats second = solve_barbs(again, skin, offset);
   EXPECT_EQ(second.moved, 0u);
-  EXPECT_EQ(std::memcmp(again.poses.data(), f.poses.data(), sizeof(FeatherPose) * f.poses.size()), 0);
+  EXPECT_TRUE(same_poses(again, f));
 }
 
 TEST_P(BarbSolverFacing, LeavesAFeatherOutsideUntouched) {
@@ -133,8 +139,7 @@ TEST_P(BarbSolverFacing, LeavesAFeatherOutsideUntouched) {
   const Feather before = feather_on_sphere(GetParam(), -0.5f, -0.2f);
   Feather f = before;
   const BarbSolverStats stats = solve_barbs(f, skin, 0.005f);
-  ASSERT_EQ(f.poses.size(), before.poses.size());
-  EXPECT_EQ(std::memcmp(f.poses.data(), before.poses.data(), sizeof(FeatherPose) * f.poses.size()), 0);
+  EXPECT_TRUE(same_poses(f, before));
   EXPECT_EQ(stats.cvs, 48u);
   EXPECT_EQ(stats.inside_before, 0u);
   EXPECT_EQ(stats.inside_after, 0u);
@@ -180,11 +185,6 @@ TEST(BarbSolver, CarriesTheOuterBarbWithAPushedCv) {
       EXPECT_LT(glm::length((b[2] - b[1]) - (a[2] - a[1])), 1e-5f);
       EXPECT_LT(glm::length((b[3] - b[2]) - (a[3] - a[2])), 1e-5f);
     }
-}
-
-bool same_poses(const Feather& a, const Feather& b) {
-  return a.poses.size() == b.poses.size() &&
-         std::memcmp(a.poses.data(), b.poses.data(), sizeof(FeatherPose) * a.poses.size()) == 0;
 }
 
 void expect_same_stats(const BarbSolverStats& a, const BarbSolverStats& b) {
