@@ -33,7 +33,8 @@ struct BarbSolverStats {
 /// at each, so that a solve of the same pose again, against the same skin
 /// and offset, queries only the CVs that have moved since: a CV exactly
 /// where the last solve left it, settled there, gets the same answer and
-/// stays (a query's answer depends on the point and the skin alone). ribgen keeps one per feather and motion sample through a frame's
+/// stays (a query's answer depends on the point and the skin alone).
+/// ribgen keeps one per feather and motion sample through a frame's
 /// interpenetration, which solves again every feather it moves.
 struct BarbSolverMemo {
   static constexpr std::uint8_t kInside = 1, kSettled = 2;
