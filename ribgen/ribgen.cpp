@@ -619,16 +619,22 @@ FrameStats Generator::write_frame(int frame) const {
   auto memo = [&](std::size_t feather, std::size_t k) {
     return memorize ? &memos[feather * times.size() + k] : nullptr;
   };
+  // Solves sample k of feather `index` (all systems in order) against that
+  // sample's skin, at the offset its rachis sets now.
+  auto solve_sample = [&](Feather& f, std::size_t index, std::size_t k) {
+    Feather one = f;
+    one.poses = {f.poses[k]};
+    const BarbSolverStats bs = solve_barbs(
+        one, skins[k], solvers.skin_offset * bezier_arc_length(f.poses[0].rachis), memo(index, k));
+    f.poses[k] = one.poses[0];
+    return bs;
+  };
   // Solves one feather; returns the CVs inside the skin before and after.
   auto solve_skin = [&](Feather& f, std::size_t index) {
     std::pair<std::size_t, std::size_t> inside{0, 0};
-    const float offset = solvers.skin_offset * bezier_arc_length(f.poses[0].rachis);
     for (std::size_t k = 0; k < f.poses.size(); ++k) {
-      Feather one = f;
-      one.poses = {f.poses[k]};
-      const BarbSolverStats bs = solve_barbs(one, skins[k], offset, memo(index, k));
+      const BarbSolverStats bs = solve_sample(f, index, k);
       if (k == 0) inside = {bs.inside_before, bs.inside_after};
-      f.poses[k] = one.poses[0];
     }
     return inside;
   };
@@ -660,12 +666,7 @@ FrameStats Generator::write_frame(int frame) const {
     if (solvers.barbs)
       io.constrain = [&](Feather& f, std::size_t k) {
         const std::size_t index = std::size_t(&f - all.data());
-        Feather one = f;
-        one.poses = {f.poses[k]};
-        const BarbSolverStats bs =
-            solve_barbs(one, skins[k], solvers.skin_offset * bezier_arc_length(f.poses[0].rachis),
-                        memo(index, k));
-        f.poses[k] = one.poses[0];
+        const BarbSolverStats bs = solve_sample(f, index, k);
         if (k == 0) inside_last[index] = bs.inside_after;
       };
     lap(clock);
