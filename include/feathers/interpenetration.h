@@ -132,9 +132,9 @@ struct InterpenetrationOptions {
   /// Barbs on the longer side of each feather's sheet (a feather with fewer
   /// at full detail keeps its own), clamped to [2, kMaxSheetBarbs]. The cost
   /// of a solve grows about in proportion. On the example bird, measured on
-  /// the vanes at full detail over its 24 frames, 12 leave no more close
-  /// pairs than 16 to 40 do (they fall by 97% to 98% at each), at half the
-  /// cost of 24 or less.
+  /// the vanes at full detail over its 24 frames, the close pairs fall by
+  /// 97.2% at 12 and by 97.1% to 98.0% from 16 to 40, with no steady gain
+  /// from more (8 gives 96.5%), at 60% of the cost of 24 and half of 32.
   int sheet_barbs = kDefaultSheetBarbs;
   /// Called, when set, on every feather a round moved, with the motion
   /// sample solved, after the moves and before the next round looks again:
