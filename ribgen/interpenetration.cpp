@@ -142,6 +142,7 @@ constexpr int kTile = 4;
 /// whose sphere is half as wide as the row's (fewer lines are tried than
 /// with whole rows, for twice the tests of spheres).
 constexpr int kGroup = 4;
+static_assert(kSteps % kGroup == 0, "a row's probes make whole groups");
 
 /// A probe: its side, row and step j, or side -1 on the rachis (j = 1..3
 /// at t = j / 3); whether it found a vane too close.
@@ -1077,7 +1078,7 @@ InterpenetrationStats resolve_interpenetration(std::vector<Feather>& feathers,
               probes[at] = {std::int8_t(side), std::uint8_t(j), std::uint16_t(row), false};
               const glm::vec3& q = s.buf.local[first + row * kPoints + std::size_t(j)];
               points[at++] = L0.origin + q.x * L0.ex + q.y * L0.ey + q.z * L0.ez;
-              if (j % kGroup == 0 || j == kSteps) {
+              if (j % kGroup == 0) {
                 group(from);
                 from = at;
               }

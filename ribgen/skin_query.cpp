@@ -427,8 +427,8 @@ SkinQuery::Impl::Result SkinQuery::Impl::query(const glm::vec3& p, int hint) con
     const int t = int(args->primID);
     // Farther than the best so far by the triangle's slab (with room for
     // this test's rounding): passed over without its exact closest point.
-    if (res->triangle >= 0 && m.farther(m.slabs[std::size_t(t)], args->query, s->reach2))
-      return false;
+    // Before any best, reach2 is infinite and nothing is passed over.
+    if (m.farther(m.slabs[std::size_t(t)], args->query, s->reach2)) return false;
     const TriangleClosest c = closest_on_triangle(s->p, m.vertex(t, 0), m.vertex(t, 1), m.vertex(t, 2));
     const glm::dvec3 d = s->p - c.point;
     const double d2 = glm::dot(d, d);
