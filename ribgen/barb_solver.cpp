@@ -1,10 +1,14 @@
 #include "feathers/barb_solver.h"
 
+#include "feathers/expand.h"
+
 #include <glm/geometric.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace feathers {
 FEATHERS_NAMESPACE_BEGIN
@@ -140,6 +144,214 @@ std::size_t count_cvs_inside(const Feather& f, const SkinQuery& skin) {
         for (std::size_t i = 1; i < 4; ++i)
           if (skin.inside(pose.barbs[std::size_t(side)][std::size_t(k)][i])) ++n;
   return n;
+}
+
+namespace {
+
+constexpr int kEmittedRounds = 8;
+
+/// The largest rise asked of each control-barb CV (1..3) of one pose, and
+/// the move of each rachis CV (1..3).
+struct PoseMoves {
+  std::array<std::array<std::array<glm::vec3, 3>, Limits::kMaxControlBarbs>, 2> rise{};
+  std::array<glm::vec3, 3> rachis{};
+  bool any = false;
+};
+
+void ask(glm::vec3& at, const glm::vec3& v) {
+  if (glm::dot(v, v) > glm::dot(at, at)) at = v;
+}
+
+/// A CV known to lie at least `outside` outside the skin (0: nothing
+/// known), which certifies the CVs near it: the distance to the boundary of
+/// a union of closed shells falls by at most the distance moved, so a point
+/// q is outside by at least outside - |q - point|. Each certificate passed on
+/// keeps 90% of what it knew, so that a chain of them ends in a query.
+struct Certifier {
+  glm::vec3 point{0.0f};
+  float outside = 0.0f;
+  int hint = -1;
+  float at(const glm::vec3& q) const {
+    return outside > 0.0f ? 0.9f * outside - glm::distance(q, point) : 0.0f;
+  }
+};
+
+struct ScanCounts {
+  std::size_t cvs = 0, inside = 0, queries = 0;
+};
+
+/// One pass over the CVs of an expansion of f alone (`count` says whether
+/// they count toward cvs and inside): finds those inside the skin of their
+/// pose and, when `moves` is given, what they ask of the rachis and the
+/// control barbs to rise `target` outside (times `boost`).
+void scan(const Feather& f, const Expansion& ex, const SkinQuery* skins, float target, float boost,
+          bool count, ScanCounts& counts, std::vector<PoseMoves>* moves, int only) {
+  const int nv = ex.barbs.vertices_per_curve(), nvar = ex.barbs.varying_per_curve();
+  const int segments = ex.barbs.segments;
+  const BarbRange& range = ex.ranges.at(0);
+  std::vector<Certifier> column(static_cast<std::size_t>(nv));
+  for (std::size_t k = 0; k < ex.barbs.P.size() && k < f.poses.size(); ++k) {
+    if (only >= 0 && k != std::size_t(only)) continue;
+    const SkinQuery& skin = skins[k];
+    PoseMoves* pm = moves ? &(*moves)[k] : nullptr;
+    int hint = -1;
+    const std::vector<float>& R = ex.rachis.P[k];
+    for (std::size_t i = 1; i < 4; ++i) {
+      const glm::vec3 p(R[3 * i], R[3 * i + 1], R[3 * i + 2]);
+      bool in = false;
+      const ClosestHit h = skin.closest(p, in, hint);
+      hint = h.triangle;
+      ++counts.queries;
+      if (count) ++counts.cvs;
+      if (!in) continue;
+      if (count) ++counts.inside;
+      if (pm) {
+        ask(pm->rachis[i - 1], (boost * (target + h.distance)) * h.normal);
+        pm->any = true;
+      }
+    }
+    const std::vector<float>& P = ex.barbs.P[k];
+    const std::size_t first = range.first, end = first + std::size_t(range.left + range.right);
+    for (std::size_t c = first; c < end; ++c) {
+      const int side = c - first < std::size_t(range.left) ? kLeft : kRight;
+      if (c == first || c == first + std::size_t(range.left))
+        std::fill(column.begin(), column.end(), Certifier{});
+      // The control barbs around the barb's rachis parameter.
+      const ControlParams& cp = f.params[std::size_t(side)];
+      const float t = ex.barbs.t[c * std::size_t(nvar)];
+      int m = 0;
+      while (m + 2 < cp.count && cp.t[std::size_t(m + 1)] <= t) ++m;
+      const float span = cp.t[std::size_t(m + 1)] - cp.t[std::size_t(m)];
+      const float w =
+          span > 0.0f ? std::clamp((t - cp.t[std::size_t(m)]) / span, 0.0f, 1.0f) : 0.0f;
+      const float norm = (1.0f - w) * (1.0f - w) + w * w;
+      Certifier along;  // the barb's last CV
+      for (int j = 1; j < nv; ++j) {
+        const float* q = &P[(c * std::size_t(nv) + std::size_t(j)) * 3];
+        const glm::vec3 p(q[0], q[1], q[2]);
+        if (count) ++counts.cvs;
+        // Certified by the CV of the same rank on the last barb of the side,
+        // or by the last CV of this barb.
+        Certifier& cert = column[std::size_t(j)];
+        const float known = std::max(cert.at(p), along.at(p));
+        if (known > 0.0f) {
+          const int h = cert.hint;
+          cert = along = {p, known, h};
+          continue;
+        }
+        bool in = false;
+        const ClosestHit h = skin.closest(p, in, cert.hint >= 0 ? cert.hint : hint);
+        ++counts.queries;
+        hint = h.triangle;
+        cert = along = {p, in ? 0.0f : h.distance, h.triangle};
+        if (!in) continue;
+        if (count) ++counts.inside;
+        if (!pm) continue;
+        // The control CV of the same rank (of the 4), which carries those beyond it.
+        const int rank = segments == 1 ? j : std::clamp((j + 2) / 4, 1, 3);
+        const glm::vec3 need = (boost * (target + h.distance)) * h.normal;
+        auto& rise = pm->rise[std::size_t(side)];
+        ask(rise[std::size_t(m)][std::size_t(rank - 1)], ((1.0f - w) / norm) * need);
+        ask(rise[std::size_t(m + 1)][std::size_t(rank - 1)], (w / norm) * need);
+        pm->any = true;
+      }
+    }
+  }
+}
+
+/// Applies one round's moves: the rachis CVs, every control barb carried by
+/// its root's move on the rachis, then the rises of the control barbs' CVs
+/// (each carrying those beyond it on its barb).
+void apply_moves(Feather& f, const std::vector<PoseMoves>& moves) {
+  for (std::size_t k = 0; k < moves.size() && k < f.poses.size(); ++k) {
+    const PoseMoves& pm = moves[k];
+    if (!pm.any) continue;
+    FeatherPose& pose = f.poses[k];
+    const bool rachis_moves = pm.rachis[0] != glm::vec3(0.0f) || pm.rachis[1] != glm::vec3(0.0f) ||
+                              pm.rachis[2] != glm::vec3(0.0f);
+    for (std::size_t i = 0; i < 3; ++i) pose.rachis[i + 1] += pm.rachis[i];
+    for (int side = 0; side < 2; ++side) {
+      for (int m = 0; m < barb_count(f, side); ++m) {
+        Cubic3& barb = pose.barbs[std::size_t(side)][std::size_t(m)];
+        if (rachis_moves) {
+          const float t = f.params[std::size_t(side)].t[std::size_t(m)], u = 1.0f - t;
+          const glm::vec3 root = 3.0f * u * u * t * pm.rachis[0] + 3.0f * u * t * t * pm.rachis[1] +
+                                 t * t * t * pm.rachis[2];
+          for (glm::vec3& cv : barb) cv += root;
+        }
+        glm::vec3 carry(0.0f);
+        for (std::size_t i = 0; i < 3; ++i) {
+          ask(carry, pm.rise[std::size_t(side)][std::size_t(m)][i]);
+          barb[i + 1] += carry;
+        }
+      }
+    }
+  }
+}
+
+/// f alone as a set, every pose at its own time, expanded at full detail
+/// (at most `sparse` barbs on its longer side, when positive).
+void expand_alone(const Feather& f, int segments, Expansion& ex, int sparse = 0) {
+  FeatherSet set;
+  set.feathers.push_back(f);
+  if (sparse > 0) {
+    const int full = std::max(full_barb_count(f, kLeft), full_barb_count(f, kRight));
+    if (full > sparse) set.feathers[0].barb_density *= float(sparse) / float(full);
+  }
+  set.times.resize(f.poses.size());
+  for (std::size_t i = 0; i < set.times.size(); ++i) set.times[i] = float(i);
+  ExpandOptions o;
+  o.barb_segments = segments;
+  expand(set, control_bound(set), 1e38f, ex, o);
+}
+
+void check_poses(const Feather& f, std::size_t poses) {
+  if (poses != f.poses.size())
+    throw std::invalid_argument("solve_emitted: " + std::to_string(poses) + " skins for " +
+                                std::to_string(f.poses.size()) + " poses");
+}
+
+}  // namespace
+
+EmittedSolverStats solve_emitted(Feather& f, const SkinQuery* skins, std::size_t poses,
+                                 float offset, bool split_barbs, int only, int sparse) {
+  if (!std::isfinite(offset)) throw std::invalid_argument("solve_emitted: a non-finite offset");
+  check_poses(f, poses);
+  EmittedSolverStats stats;
+  const float target = 0.5f * std::max(offset, 0.0f);
+  Expansion ex;
+  std::vector<PoseMoves> moves;
+  for (int round = 0;; ++round) {
+    ScanCounts counts;
+    moves.assign(poses, PoseMoves{});
+    std::vector<PoseMoves>* want = round < kEmittedRounds ? &moves : nullptr;
+    // Later rounds ask more, for the barbs that the first rises left inside.
+    const float boost = 1.0f + 0.5f * float(round);
+    expand_alone(f, split_barbs ? 4 : 1, ex, sparse);
+    scan(f, ex, skins, target, boost, true, counts, want, only);
+    stats.queries += counts.queries;
+    if (round == 0) {
+      stats.cvs = counts.cvs;
+      stats.inside_before = counts.inside;
+    }
+    stats.inside_after = counts.inside;
+    bool any = false;
+    for (const PoseMoves& pm : moves) any = any || pm.any;
+    if (!any || !want) break;
+    apply_moves(f, moves);
+    stats.rounds = round + 1;
+  }
+  return stats;
+}
+
+std::size_t count_emitted_inside(const Feather& f, const SkinQuery* skins, std::size_t poses,
+                                 bool split_barbs) {
+  check_poses(f, poses);
+  Expansion ex;
+  ScanCounts counts;
+  expand_alone(f, split_barbs ? 4 : 1, ex);
+  scan(f, ex, skins, 0.0f, 1.0f, true, counts, nullptr, -1);
+  return counts.inside;
 }
 
 FEATHERS_NAMESPACE_END

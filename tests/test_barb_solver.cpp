@@ -2,6 +2,8 @@
 // force signed distance over every triangle.
 #include "feathers/barb_solver.h"
 
+#include "feathers/expand.h"
+
 #include "fixtures.h"
 #include "skin_shapes.h"
 
@@ -11,6 +13,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <random>
 #include <vector>
 
 namespace {
@@ -246,6 +249,182 @@ TEST(BarbSolver, RefusesANonFiniteOffset) {
   const SkinQuery skin(m, m.points, vertex_normals(m, m.points));
   Feather f = feather_on_sphere({0, 1, 0}, 0.5f, 0.0f);
   EXPECT_THROW(solve_barbs(f, skin, std::nanf("")), std::invalid_argument);
+}
+
+
+// ------------------------------------------------------ solve_emitted ---
+
+// Every CV feather_detail emits for f at full detail (rachis CVs 1..3 and
+// every barb CV but its root), inside the convex mesh m, by brute force:
+// the reference the solver is held to.
+std::size_t brute_emitted_inside(const Mesh& m, const Feather& f, int segments) {
+  FeatherSet set;
+  set.feathers = {f};
+  set.times.resize(f.poses.size());
+  for (std::size_t i = 0; i < set.times.size(); ++i) set.times[i] = float(i);
+  ExpandOptions o;
+  o.barb_segments = segments;
+  Expansion ex;
+  expand(set, control_bound(set), 1e38f, ex, o);
+  std::size_t n = 0;
+  const int nv = ex.barbs.vertices_per_curve();
+  for (std::size_t k = 0; k < ex.barbs.P.size(); ++k) {
+    const std::vector<float>& R = ex.rachis.P[k];
+    for (std::size_t i = 1; i < 4; ++i)
+      if (feathers::test::convex_margin(m, {R[3 * i], R[3 * i + 1], R[3 * i + 2]}) < 0.0) ++n;
+    const std::vector<float>& P = ex.barbs.P[k];
+    for (int c = 0; c < ex.barbs.curves; ++c)
+      for (int j = 1; j < nv; ++j) {
+        const float* q = &P[(std::size_t(c) * std::size_t(nv) + std::size_t(j)) * 3];
+        if (feathers::test::convex_margin(m, {q[0], q[1], q[2]}) < 0.0) ++n;
+      }
+  }
+  return n;
+}
+
+// A feather on the sphere whose control barbs lie outside, but whose barbs
+// between them, swept over the curved skin, dip into it: the long gap
+// between control barbs at 0.3 and 0.8 and barbs that hug the sphere.
+Feather hugging_feather(const glm::vec3& facing) {
+  Feather f = feather_on_sphere(facing, 0.0f, 0.0f);
+  f.barb_density = 60.0f;
+  const glm::vec3 n = glm::normalize(facing);
+  for (FeatherPose& p : f.poses) {
+    // The rachis along a great circle, 0.02 above the sphere.
+    const glm::vec3 t = glm::normalize(p.rachis[3] - p.rachis[0]);
+    for (int i = 0; i < 4; ++i) {
+      const float a = 0.25f * float(i);
+      p.rachis[std::size_t(i)] = (kRadius + 0.02f) * (std::cos(a) * n + std::sin(a) * t);
+    }
+    for (int side = 0; side < 2; ++side)
+      for (int k = 0; k < 4; ++k) {
+        const float tk = f.params[std::size_t(side)].t[std::size_t(k)];
+        const glm::vec3 at = bezier_de_casteljau(p.rachis, tk);
+        const glm::vec3 up = glm::normalize(at);
+        const glm::vec3 across = glm::normalize(glm::cross(up, t)) * (side == kLeft ? -1.0f : 1.0f);
+        // A barb along a circle of the sphere, its CVs 0.005 outside.
+        for (int i = 0; i < 4; ++i) {
+          const float b = 0.12f * float(i);
+          p.barbs[std::size_t(side)][std::size_t(k)][std::size_t(i)] =
+              i == 0 ? at : (kRadius + 0.005f) * (std::cos(b) * up + std::sin(b) * across);
+        }
+      }
+  }
+  return f;
+}
+
+TEST(EmittedSolver, KeepsEveryEmittedCvOutsideTheSkin) {
+  const Mesh m = uv_sphere(kRadius, 64, 32);
+  const SkinQuery skin(m, m.points, vertex_normals(m, m.points));
+  const SkinQuery skins[2] = {SkinQuery(m, m.points, vertex_normals(m, m.points)),
+                              SkinQuery(m, m.points, vertex_normals(m, m.points))};
+  for (const glm::vec3 facing : {glm::vec3(0, 1, 0), glm::vec3(0.3f, -0.5f, 0.8f)}) {
+    for (int segments : {1, 4}) {
+      // Split into 4 segments, barbs that hug the sphere pass into it between
+      // CVs that lie outside; as 4 CVs, barbs grown into the sphere.
+      const Feather f = segments == 4 ? hugging_feather(facing) : feather_on_sphere(facing, 0.8f, 0.0f);
+      if (segments == 4) EXPECT_EQ(brute_inside_barb_cvs(m, f), 0u) << "the control barbs are outside";
+      Feather g = f;
+      g.barb_density = 60.0f;
+      ASSERT_EQ(validate(g, 2), "");
+      const std::size_t before = brute_emitted_inside(m, g, segments);
+      ASSERT_GT(before, 20u) << "segments " << segments;
+      EXPECT_EQ(count_emitted_inside(g, skins, 2, segments == 4), before);
+      const EmittedSolverStats st = solve_emitted(g, skins, 2, 0.01f, segments == 4);
+      EXPECT_EQ(st.inside_before, before);
+      EXPECT_EQ(st.inside_after, 0u);
+      EXPECT_GT(st.rounds, 0);
+      EXPECT_EQ(brute_emitted_inside(m, g, segments), 0u) << "segments " << segments;
+      EXPECT_LT(st.queries, st.cvs * std::size_t(st.rounds + 1)) << "some CVs were certified";
+      EXPECT_EQ(validate(g, 2), "");
+      // The barbs stay rooted where they were and nothing moves sideways
+      // far: the control barbs only rose.
+      for (std::size_t k = 0; k < 2; ++k)
+        for (int side = 0; side < 2; ++side)
+          for (int b = 0; b < 4; ++b) {
+            const Cubic3& was = f.poses[k].barbs[std::size_t(side)][std::size_t(b)];
+            const Cubic3& now = g.poses[k].barbs[std::size_t(side)][std::size_t(b)];
+            EXPECT_EQ(was[0], now[0]);
+            if (segments == 4)  // barbs 0.005 outside, dipping a little between CVs
+              for (std::size_t i = 1; i < 4; ++i) EXPECT_LT(glm::distance(was[i], now[i]), 0.05f);
+          }
+      // Solved once, solved again it stays as it is.
+      Feather again = g;
+      const EmittedSolverStats second = solve_emitted(again, skins, 2, 0.01f, segments == 4);
+      EXPECT_EQ(second.inside_before, 0u);
+      EXPECT_EQ(second.rounds, 0);
+      EXPECT_TRUE(same_poses(again, g));
+    }
+  }
+}
+
+TEST(EmittedSolver, PushesTheRachisOutAndKeepsBarbsRootedOnIt) {
+  const Mesh m = uv_sphere(kRadius, 48, 24);
+  const SkinQuery skins[2] = {SkinQuery(m, m.points, vertex_normals(m, m.points)),
+                              SkinQuery(m, m.points, vertex_normals(m, m.points))};
+  Feather f = feather_on_sphere({0, 1, 0}, -0.5f, 0.1f);  // the rachis dives, the barbs rise
+  f.barb_density = 40.0f;
+  ASSERT_GT(brute_inside_rachis_cvs(m, f), 0u);
+  const EmittedSolverStats st = solve_emitted(f, skins, 2, 0.02f, false);
+  EXPECT_GT(st.inside_before, 0u);
+  EXPECT_EQ(st.inside_after, 0u);
+  EXPECT_EQ(brute_inside_rachis_cvs(m, f), 0u);
+  EXPECT_EQ(brute_emitted_inside(m, f, 1), 0u);
+  for (const FeatherPose& p : f.poses)
+    for (int side = 0; side < 2; ++side)
+      for (int k = 0; k < 4; ++k) {
+        const float t = f.params[std::size_t(side)].t[std::size_t(k)];
+        EXPECT_LT(glm::distance(p.barbs[std::size_t(side)][std::size_t(k)][0],
+                                bezier_de_casteljau(p.rachis, t)),
+                  1e-5f);
+      }
+}
+
+TEST(EmittedSolver, ALoneSampleLeavesTheOthersAndAFeatherOutsideIsUntouched) {
+  const Mesh m = uv_sphere(kRadius, 48, 24);
+  const SkinQuery skins[2] = {SkinQuery(m, m.points, vertex_normals(m, m.points)),
+                              SkinQuery(m, m.points, vertex_normals(m, m.points))};
+  Feather f = feather_on_sphere({0, 0, 1}, 0.8f, 0.0f);
+  f.barb_density = 40.0f;
+  const Feather before = f;
+  const EmittedSolverStats st = solve_emitted(f, skins, 2, 0.01f, false, 1);
+  EXPECT_GT(st.inside_before, 0u);
+  EXPECT_EQ(std::memcmp(&f.poses[0], &before.poses[0], sizeof(FeatherPose)), 0);
+  EXPECT_NE(std::memcmp(&f.poses[1], &before.poses[1], sizeof(FeatherPose)), 0);
+  // A sparse solve examines fewer CVs.
+  Feather s = before;
+  EXPECT_LT(solve_emitted(s, skins, 2, 0.01f, false, -1, 6).cvs, st.cvs * 2);
+
+  Feather out = feather_on_sphere({1, 0, 0}, -0.5f, -0.2f);
+  out.barb_density = 30.0f;
+  const Feather kept = out;
+  const EmittedSolverStats none = solve_emitted(out, skins, 2, 0.01f, true);
+  EXPECT_EQ(none.inside_before, 0u);
+  EXPECT_EQ(none.rounds, 0);
+  EXPECT_TRUE(same_poses(out, kept));
+  EXPECT_THROW(solve_emitted(out, skins, 1, 0.01f, false), std::invalid_argument);
+  EXPECT_THROW(solve_emitted(out, skins, 2, std::nanf(""), false), std::invalid_argument);
+}
+
+// Random feathers around the sphere: the solver's count is the brute-force
+// count, and what it leaves inside is nothing.
+TEST(EmittedSolver, RandomFeathersMatchBruteForce) {
+  const Mesh m = uv_sphere(kRadius, 48, 24);
+  const SkinQuery skins[2] = {SkinQuery(m, m.points, vertex_normals(m, m.points)),
+                              SkinQuery(m, m.points, vertex_normals(m, m.points))};
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  for (int n = 0; n < 12; ++n) {
+    const glm::vec3 facing(u(rng), u(rng), u(rng));
+    if (glm::length(facing) < 0.1f) continue;
+    Feather f = feather_on_sphere(facing, 0.5f * u(rng), 0.1f * u(rng));
+    f.barb_density = 20.0f + 20.0f * (u(rng) + 1.0f);
+    const bool split = n % 2 == 1;
+    EXPECT_EQ(count_emitted_inside(f, skins, 2, split), brute_emitted_inside(m, f, split ? 4 : 1))
+        << n;
+    solve_emitted(f, skins, 2, 0.02f, split);
+    EXPECT_EQ(brute_emitted_inside(m, f, split ? 4 : 1), 0u) << n;
+  }
 }
 
 }  // namespace

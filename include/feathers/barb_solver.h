@@ -78,5 +78,56 @@ BarbSolverStats solve_barbs(Feather& f, const SkinQuery& skin, float offset,
 /// inside the skin (the count solve_barbs() reports as inside_*).
 std::size_t count_cvs_inside(const Feather& f, const SkinQuery& skin);
 
+/// What solve_emitted() saw and did: the CVs feather_detail emits for the
+/// feather at full detail (feathers::expand at RI_INFINITY, the barbs it
+/// interpolates between the control barbs included), every pose.
+struct EmittedSolverStats {
+  std::size_t cvs = 0;            ///< CVs examined: rachis CVs 1..3 and every barb CV but its root
+  std::size_t inside_before = 0;  ///< of them, inside the skin of their pose before solving
+  std::size_t inside_after = 0;   ///< of them, inside after solving (0 unless it gave up)
+  std::size_t queries = 0;        ///< skin queries made (the others were certified outside)
+  int rounds = 0;                 ///< rounds of moves made
+};
+
+/// Keeps every CV that feather_detail emits for f at full detail outside the
+/// skin, each curve's root excepted: the rachis's CVs 1..3 and every CV of
+/// every barb, those it interpolates between control barbs included, at
+/// every pose. Pose k is tested against skins[k] (`poses` of them, one per
+/// pose of f). With split_barbs, barbs are tested as the DSO writes them
+/// for a payload whose pattern file loads (ExpandOptions::barb_segments 4:
+/// the same curve as 13 CVs) rather than as their own 4 CVs.
+///
+/// A rachis CV inside is pushed out along the smooth normal at its closest
+/// point, to half the offset, and carries every control barb rigidly by the
+/// move of its root on the rachis (so barbs stay rooted). A barb CV inside,
+/// at rachis parameter t between control barbs k and k+1 (t's fraction w
+/// between them), asks the CV of the same rank of both to rise along that
+/// normal by the least-norm share of its depth plus half the offset,
+/// (1 - w) d / ((1 - w)^2 + w^2) and w d / ((1 - w)^2 + w^2); each control
+/// CV takes the largest rise asked of it and carries the CVs beyond it on
+/// its barb (the barb solver's smoothness rule). Rounds of moves repeat,
+/// each from a new expansion, until nothing is inside, at most 8; nothing
+/// moves when nothing is inside.
+///
+/// A CV is certified outside without a query when it lies nearer to the
+/// last queried CV of the same rank (on the neighbouring barb of its side)
+/// than half that CV's distance outside: the distance to the boundary of a
+/// union of closed shells grows by at most the distance moved. f must be
+/// valid (validate()). Throws std::invalid_argument for a non-finite offset,
+/// or poses != f.poses.size().
+///
+/// `only`, when a pose index, solves that pose alone (the others are neither
+/// examined nor moved). `sparse`, when positive, examines a coarser copy of
+/// the feather instead, whose longer side grows at most that many barbs (a
+/// quick solve between the rounds of another solver; the stats count that
+/// copy's CVs).
+EmittedSolverStats solve_emitted(Feather& f, const SkinQuery* skins, std::size_t poses,
+                                 float offset, bool split_barbs, int only = -1, int sparse = 0);
+
+/// The CVs solve_emitted() examines, inside the skin (inside_before of a
+/// solve), without moving anything.
+std::size_t count_emitted_inside(const Feather& f, const SkinQuery* skins, std::size_t poses,
+                                 bool split_barbs);
+
 FEATHERS_NAMESPACE_END
 }  // namespace feathers
