@@ -569,7 +569,7 @@ FeatherSystem read_system(Reader& r, const json& j, const std::string& key, std:
       {"name",       "seed",         "region", "density", "spacing",   "follicles", "max_follicles",
        "length",     "inclination",  "polar",  "roll",    "curvature", "stiffness", "barbs",
        "barb_width", "rachis_width", "color",  "vane",    "ribbons",   "lod",       "pattern",
-       "pattern_variations", "shading"});
+       "pattern_variations", "shading", "layer"});
   FeatherSystem s;
   s.name = "system" + std::to_string(index);
   using K = const std::string&;
@@ -602,6 +602,7 @@ FeatherSystem read_system(Reader& r, const json& j, const std::string& key, std:
   attr("roll", s.roll, Range::any());
   attr("curvature", s.curvature, Range::within(-360.0, 360.0));
   attr("stiffness", s.stiffness, Range::within(0.0, 1.0));
+  attr("layer", s.layer, Range::within(-1e6, 1e6));
   attr("barbs", s.barbs, Range::within(0.0, double(Limits::kMaxBarbsPerSide)));
   optional(j, key, "barb_width",
            [&](const json& v, K k) { read_widths(r, v, k, s.barb_width_root, s.barb_width_tip); });
@@ -660,7 +661,7 @@ Groom read_groom(const std::string& path) {
                {"version", "cache", "rest_frame", "frames", "name", "header", "format",
                 "pixel_samples", "shading_rate", "display", "camera", "lights", "skin",
                 "feather_surface", "group_size", "feathers_per_procedural", "shutter",
-                "motion_samples", "solvers", "systems", "shading", "shadows"});
+                "motion_samples", "solvers", "systems", "shading", "shadows", "bare"});
   using K = const std::string&;
   read_cache(r, top, g);
   optional(top, "", "rest_frame",
@@ -759,7 +760,7 @@ Groom read_groom(const std::string& path) {
                [&](const json& y, K ky) { s.skin_offset = r.real(y, ky, Range::within(0.0, 1.0)); });
     });
     optional(v, k, "interpenetration", [&](const json& x, K kk) {
-      r.object(x, kk, {"enabled", "gap", "iterations", "sheet_barbs"});
+      r.object(x, kk, {"enabled", "gap", "iterations", "sheet_barbs", "max_lift", "max_barb_turn"});
       optional(x, kk, "enabled",
                [&](const json& y, K ky) { s.interpenetration = r.boolean(y, ky); });
       optional(x, kk, "gap", [&](const json& y, K ky) {
@@ -770,6 +771,12 @@ Groom read_groom(const std::string& path) {
       });
       optional(x, kk, "sheet_barbs", [&](const json& y, K ky) {
         s.interpenetration_sheet_barbs = r.int32(y, ky, 2, kMaxSheetBarbs);
+      });
+      optional(x, kk, "max_lift", [&](const json& y, K ky) {
+        s.interpenetration_max_lift = r.real(y, ky, Range::within(0.0, 1e6));
+      });
+      optional(x, kk, "max_barb_turn", [&](const json& y, K ky) {
+        s.interpenetration_max_barb_turn = r.real(y, ky, Range::within(0.0, 180.0));
       });
     });
     optional(v, k, "coherence", [&](const json& x, K kk) {
@@ -817,6 +824,11 @@ Groom read_groom(const std::string& path) {
     g.motion_samples = r.int32(v, k, 1, Limits::kMaxMotionSamples);
   });
 
+  optional(top, "", "bare", [&](const json& v, K k) {
+    if (!v.is_string()) r.expected(k, "a string (an OpenEXR file)", v);
+    g.bare = r.map(v, k);
+  });
+
   auto it = top.find("systems");
   if (it == top.end()) r.fail("systems", "missing: the groom needs at least one feather system");
   r.array(*it, "systems");
@@ -824,6 +836,7 @@ Groom read_groom(const std::string& path) {
   for (std::size_t i = 0; i < it->size(); ++i) {
     const std::string key = item("systems", i);
     g.systems.push_back(read_system(r, (*it)[i], key, i));
+    g.systems.back().bare = g.bare;
     for (std::size_t k = 0; k + 1 < g.systems.size(); ++k)
       if (g.systems[k].name == g.systems.back().name)
         r.fail(child(key, "name"),

@@ -237,6 +237,7 @@ GroomValues groom_values(const FeatherSystem& s, const glm::vec2& uv) {
   v.roll = clampf(s.roll.at(uv), -1e6f, 1e6f);
   v.curvature = clampf(s.curvature.at(uv), -360.0f, 360.0f);
   v.stiffness = clampf(s.stiffness.at(uv), 0.0f, 1.0f);
+  v.layer = clampf(s.layer.at(uv), -1e6f, 1e6f);
   v.barbs = clampf(s.barbs.at(uv), 0.0f, float(Limits::kMaxBarbsPerSide));
   v.barb_width_root = clampf(s.barb_width_root.at(uv), 0.0f, 1e3f);
   v.barb_width_tip = clampf(s.barb_width_tip.at(uv), 0.0f, 1e3f);

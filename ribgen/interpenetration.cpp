@@ -207,6 +207,7 @@ struct Solver {
   std::vector<std::uint32_t> order;  // sorted index -> input index
   std::vector<std::uint64_t> ids;
   std::vector<glm::vec3> roots, dirs;
+  std::vector<float> layer;          // per sorted feather (InterpenetrationOptions::layers)
   std::vector<Feather> sparse;       // per sorted feather: its copy at the sheets' density
   std::vector<std::array<std::vector<float>, 2>> row_t;  // rachis parameter of each row
   float gap = 0.0f, reach = 0.0f;
@@ -224,6 +225,7 @@ struct Solver {
   Expansion ex;
 
   bool on_top(std::uint32_t a, std::uint32_t b) const {
+    if (layer[a] != layer[b]) return layer[a] > layer[b];
     const glm::vec3 d = roots[b] - roots[a];
     const glm::vec3 axis = dirs[a] + dirs[b];
     const float s = d.x * axis.x + d.y * axis.y + d.z * axis.z;
@@ -947,6 +949,11 @@ InterpenetrationStats resolve_interpenetration(std::vector<Feather>& feathers,
   InterpenetrationStats stats;
   if (feathers.empty()) return stats;
   const float gap = options.gap, reach = options.reach;
+  // The caps on what all rounds together may lift a rachis and turn a barb.
+  const float max_lift = std::isnan(options.max_lift) ? 0.0f : std::max(options.max_lift, 0.0f);
+  const float max_turn = std::isnan(options.max_barb_turn)
+                             ? 0.0f
+                             : std::max(options.max_barb_turn, 0.0f) * 3.14159265358979f / 180.0f;
   if (!(gap > 0.0f) || !std::isfinite(gap) || !(reach > 0.0f) || !std::isfinite(reach))
     return stats;
   const int iterations = std::max(options.iterations, 0);
@@ -973,6 +980,7 @@ InterpenetrationStats resolve_interpenetration(std::vector<Feather>& feathers,
   const std::size_t n = s.order.size();
   s.ids.resize(n);
   s.roots.resize(n);
+  s.layer.assign(n, 0.0f);
   s.dirs.resize(n);
   s.sparse.resize(n);
   s.row_t.resize(n);
@@ -980,6 +988,8 @@ InterpenetrationStats resolve_interpenetration(std::vector<Feather>& feathers,
   for (std::size_t i = 0; i < n; ++i) {
     const Feather& f = feathers[s.order[i]];
     s.ids[i] = f.id;
+    if (s.order[i] < options.layers.size() && !std::isnan(options.layers[s.order[i]]))
+      s.layer[i] = options.layers[s.order[i]];
     if (f.poses.empty()) continue;
     s.roots[i] = f.poses.front().rachis[0];
     s.dirs[i] = chord_direction(f.poses.front());
@@ -1035,6 +1045,13 @@ InterpenetrationStats resolve_interpenetration(std::vector<Feather>& feathers,
     s.up.assign(2 * n * Limits::kMaxControlBarbs, 0.0f);
     s.down.assign(s.up.size(), 0.0f);
     s.rachis_up.assign(4 * n, 0.0f);
+    // What every round so far has lifted each rachis CV and turned each
+    // control barb, against the caps.
+    std::vector<float> lifted(4 * n, 0.0f), turned(s.up.size(), 0.0f), lift_cap(n, 0.0f);
+    if (std::isfinite(max_lift))
+      for (std::uint32_t i = 0; i < n; ++i)
+        if (s.present[i])
+          lift_cap[i] = max_lift * bezier_arc_length(s.feather(i).poses[s.pose].rachis);
     std::copy(s.present.begin(), s.present.end(), active.begin());
     for (int round = 0;; ++round) {
       s.place_vertices(active);  // every feather moved last round is active
@@ -1157,7 +1174,15 @@ InterpenetrationStats resolve_interpenetration(std::vector<Feather>& feathers,
         Feather& f = feathers[s.order[i]];
         FeatherPose& p = f.poses[s.pose];
         // The rachis rises, carrying every control barb by its root's rise.
-        const float* rise = &s.rachis_up[4 * std::size_t(i)];
+        float* rise = &s.rachis_up[4 * std::size_t(i)];
+        float* done = &lifted[4 * std::size_t(i)];
+        if (std::isfinite(max_lift)) {
+          const float cap = lift_cap[i];  // of the rachis as it came in
+          for (std::size_t j = 1; j < 4; ++j) {
+            rise[j] = std::max(0.0f, std::min(rise[j], cap - done[j]));
+            done[j] += rise[j];
+          }
+        }
         if (rise[1] > 0.0f || rise[2] > 0.0f || rise[3] > 0.0f) {
           const Cubic3 before = p.rachis;
           for (std::size_t j = 1; j < 4; ++j) p.rachis[j] += rise[j] * p.skin_normal;
@@ -1173,7 +1198,12 @@ InterpenetrationStats resolve_interpenetration(std::vector<Feather>& feathers,
         for (int side = 0; side < 2; ++side)
           for (int k = 0; k < control_count(f, side); ++k) {
             const std::size_t at = s.barb_index(i, side, k);
-            const float angle = s.up[at] - s.down[at];
+            float angle = s.up[at] - s.down[at];
+            if (std::isfinite(max_turn)) {
+              const float total = std::clamp(turned[at] + angle, -max_turn, max_turn);
+              angle = total - turned[at];
+              turned[at] = total;
+            }
             if (angle != 0.0f && Solver::turn_barb(p, side, k, angle)) {
               ++stats.moved;
               next[i] = 1;

@@ -125,7 +125,8 @@ class SpacingField {
  public:
   SpacingField(const FeatherSystem& system, std::string prefix)
       : system_(system), prefix_(std::move(prefix)) {
-    uses_maps_ = system.region || system.density.is_map() || system.length.is_map();
+    uses_maps_ =
+        system.region || system.bare || system.density.is_map() || system.length.is_map();
     if (!uses_maps_) constant_ = evaluate(glm::vec2(0.0f));
   }
 
@@ -144,6 +145,7 @@ class SpacingField {
       t.y = std::max(t.y, double(map->height()));
     };
     add(system_.region.get());
+    add(system_.bare.get());
     add(system_.density.map.get());
     add(system_.length.map.get());
     return t;
@@ -156,6 +158,7 @@ class SpacingField {
 
   double evaluate(const glm::vec2& uv) const {
     if (system_.region && !(system_.region->sample(uv).r >= 0.5f)) return 0.0;
+    if (system_.bare && system_.bare->sample(uv).r >= 0.5f) return 0.0;
     const float density = system_.density.at(uv);
     if (!std::isfinite(density))
       throw InputError(prefix_ + "density is " + number_text(density) + where(system_.density, uv) +
@@ -725,6 +728,7 @@ std::vector<Follicle> place_follicles(const Mesh& mesh, const FeatherSystem& sys
                      "; expected a positive finite number");
   if (!mesh.has_uvs()) {
     const char* needs = system.region             ? "region"
+                        : system.bare             ? "bare"
                         : system.density.is_map() ? "density"
                         : system.length.is_map()  ? "length"
                                                   : nullptr;
@@ -792,6 +796,9 @@ std::vector<Follicle> place_follicles(const Mesh& mesh, const FeatherSystem& sys
       if (!locator.locate(uv, f.triangle, f.barycentric))
         throw InputError(prefix + "explicit follicle at uv " + uv_text(uv) +
                          " lies on no triangle of the mesh");
+      if (system.bare && system.bare->sample(uv).r >= 0.5f)
+        throw InputError(prefix + "explicit follicle at uv " + uv_text(uv) +
+                         " lies on bare skin (the groom's bare map)");
       f.uv = uv;
       explicit_follicles.push_back(f);
     }

@@ -35,6 +35,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <numeric>
+#include <optional>
 #include <sstream>
 
 namespace feathers {
@@ -258,13 +259,27 @@ Generator::Generator(const Groom& groom, const RibgenOptions& options)
     for (const System& sys : systems_)
       for (const Follicle& fol : sys.follicles) {
         centres.push_back(follicle_position(rest, rest.points, fol));
-        radii.push_back(groom_values(*sys.groom, fol.uv).length);
+        const GroomValues v = groom_values(*sys.groom, fol.uv);
+        radii.push_back(v.length);
+        layers_.push_back(v.layer);
       }
     if (!centres.empty()) patches_ = skin_patches(rest.points, centres, radii);
     patch_scales_ = radii;
     rest_roots_ = centres;
     rest_points_ = rest.points;
     rest_normals_ = vertex_normals(mesh, rest_points_);
+    // A vertex is bare when the bare map says so at every corner it has.
+    if (groom_.bare && mesh.has_uvs() && mesh.polygon_uvs.size() == mesh.polygon_vertices.size()) {
+      std::vector<std::uint8_t> any(mesh.points.size(), 0), all(mesh.points.size(), 1);
+      for (std::size_t c = 0; c < mesh.polygon_vertices.size(); ++c) {
+        const std::size_t v = std::size_t(mesh.polygon_vertices[c]);
+        const bool bare = groom_.bare->sample(mesh.uvs[std::size_t(mesh.polygon_uvs[c])]).r >= 0.5f;
+        any[v] = 1;
+        if (!bare) all[v] = 0;
+      }
+      bare_vertices_.resize(mesh.points.size());
+      for (std::size_t v = 0; v < bare_vertices_.size(); ++v) bare_vertices_[v] = any[v] && all[v];
+    }
     if (groom_.solvers.slide) {
       for (const System& sys : systems_)
         for (const Follicle& fol : sys.follicles)
@@ -629,27 +644,45 @@ FrameStats Generator::write_frame(int frame) const {
     f.poses[k] = one.poses[0];
     return bs;
   };
-  // Solves one feather; returns the CVs inside the skin before and after.
-  auto solve_skin = [&](Feather& f, std::size_t index) {
-    std::pair<std::size_t, std::size_t> inside{0, 0};
-    for (std::size_t k = 0; k < f.poses.size(); ++k) {
-      const BarbSolverStats bs = solve_sample(f, index, k);
-      if (k == 0) inside = {bs.inside_before, bs.inside_after};
-    }
-    return inside;
+  // Whether system s's barbs reach the renderer split for its pattern.
+  auto split = [&](std::size_t s) { return !systems_[s].patterns.empty(); };
+  auto offset_of = [&](const Feather& f) {
+    return solvers.skin_offset * bezier_arc_length(f.poses[0].rachis);
   };
-  std::vector<std::size_t> inside_after;  // per feather, all systems in order
+  // The system of each feather, all systems in order.
+  std::vector<std::uint8_t> splits;
+  for (std::size_t s = 0; s < feathers.size(); ++s) splits.insert(splits.end(), feathers[s].size(), split(s) ? 1 : 0);
+  // Every CV the DSO emits for the groomed feathers, inside the skin, then
+  // the control barbs solved.
+  std::size_t index = 0;
+  if (solvers.barbs && options_.measure) st.cvs_inside_skin_before = 0;
   if (solvers.barbs)
-    for (auto& system_feathers : feathers)
-      for (Feather& f : system_feathers) {
-        const auto inside = solve_skin(f, inside_after.size());
-        st.cvs_inside_skin_before += inside.first;
-        st.cvs_inside_skin_after += inside.second;
-        inside_after.push_back(inside.second);
+    for (std::size_t s = 0; s < feathers.size(); ++s)
+      for (Feather& f : feathers[s]) {
+        if (options_.measure)
+          st.cvs_inside_skin_before +=
+              (long long)count_emitted_inside(f, skins.data(), skins.size(), split(s));
+        for (std::size_t k = 0; k < f.poses.size(); ++k) solve_sample(f, index, k);
+        solve_emitted(f, skins.data(), skins.size(), offset_of(f), split(s));
+        ++index;
       }
   st.seconds_barbs = lap(clock);
+  // The last word: every CV the DSO will emit at full detail, interpolated
+  // barbs included, outside the skin of its sample; what is left inside is
+  // counted.
+  auto emitted = [&] {
+    if (!solvers.barbs) return;
+    for (std::size_t s = 0; s < feathers.size(); ++s)
+      for (Feather& f : feathers[s]) {
+        const EmittedSolverStats es =
+            solve_emitted(f, skins.data(), skins.size(), offset_of(f), split(s));
+        st.cvs_inside_skin_after += es.inside_after;
+      }
+    st.seconds_barbs += lap(clock);
+  };
 
   // Interpenetration, over the feathers of every system together.
+  if (!solvers.interpenetration && !options_.measure) emitted();
   if (solvers.interpenetration || options_.measure) {
     std::vector<Feather> all;
     for (const auto& system_feathers : feathers)
@@ -658,16 +691,17 @@ FrameStats Generator::write_frame(int frame) const {
     if (solvers.interpenetration_gap > 0.0f) io.gap = solvers.interpenetration_gap;
     io.iterations = solvers.interpenetration_iterations;
     io.sheet_barbs = solvers.interpenetration_sheet_barbs;
-    // The barb solver after every round's moves: the skin has the last word
-    // on every feather interpenetration turned (the CVs of its first sample
-    // left inside, counted at its last call).
-    constexpr std::size_t kUncounted = std::numeric_limits<std::size_t>::max();
-    std::vector<std::size_t> inside_last(all.size(), kUncounted);
+    io.layers = layers_;
+    io.max_lift = solvers.interpenetration_max_lift;
+    io.max_barb_turn = solvers.interpenetration_max_barb_turn;
+    // The barb solver after every round's moves: a barb turned into the skin
+    // comes back out, and the next round lifts the one on top instead.
     if (solvers.barbs)
       io.constrain = [&](Feather& f, std::size_t k) {
-        const std::size_t index = std::size_t(&f - all.data());
-        const BarbSolverStats bs = solve_sample(f, index, k);
-        if (k == 0) inside_last[index] = bs.inside_after;
+        const std::size_t i = std::size_t(&f - all.data());
+        solve_sample(f, i, k);
+        solve_emitted(f, skins.data(), skins.size(), offset_of(f), splits[i] != 0, int(k),
+                      io.sheet_barbs);
       };
     lap(clock);
     // The measures on the vanes: close pairs, and the skin's vertices that
@@ -677,11 +711,25 @@ FrameStats Generator::write_frame(int frame) const {
       for (const Feather& f : all)
         if (!f.poses.empty())
           longest = std::max(longest, glm::length(f.poses[0].rachis[3] - f.poses[0].rachis[0]));
+    // The skin that the coverage measure counts: its vertices that are not
+    // bare and not inside the skin (buried in another shell of it, as where
+    // a wing's root sinks into the body), at the first sample.
+    std::vector<glm::vec3> seen_points, seen_normals;
+    if (options_.measure) {
+      std::optional<SkinQuery> own;
+      const SkinQuery* skin = skins.empty() ? nullptr : &skins[0];
+      if (!skin) skin = &own.emplace(mesh, sample_points[0], sample_normals[0]);
+      for (std::size_t i = 0; i < sample_points[0].size(); ++i) {
+        if (i < bare_vertices_.size() && bare_vertices_[i]) continue;
+        if (skin->inside(sample_points[0][i])) continue;
+        seen_points.push_back(sample_points[0][i]);
+        seen_normals.push_back(sample_normals[0][i]);
+      }
+    }
     auto measure = [&](const std::vector<Feather>& v, long long& pairs, double& covered) {
-      const std::vector<glm::vec3>& points = sample_points[0];
-      const VaneMeasures m = measure_vanes(v, points, sample_normals[0], longest);
+      const VaneMeasures m = measure_vanes(v, seen_points, seen_normals, longest);
       pairs = (long long)m.close_pairs;
-      covered = points.empty() ? 0.0 : double(m.covered) / double(points.size());
+      covered = seen_points.empty() ? 0.0 : double(m.covered) / double(seen_points.size());
     };
     if (options_.measure) {
       measure(all, st.close_pairs_before, st.skin_covered_before);
@@ -693,15 +741,10 @@ FrameStats Generator::write_frame(int frame) const {
       st.close_probes_after = is.close_after;
       std::size_t i = 0;
       for (auto& system_feathers : feathers)
-        for (Feather& f : system_feathers) {
-          if (inside_last[i] != kUncounted) {
-            st.cvs_inside_skin_after += inside_last[i];
-            st.cvs_inside_skin_after -= inside_after[i];
-          }
-          f = std::move(all[i++]);
-        }
+        for (Feather& f : system_feathers) f = std::move(all[i++]);
       st.seconds_interpenetration = lap(clock);
     }
+    emitted();
     if (options_.measure) {
       all.clear();
       for (const auto& system_feathers : feathers)

@@ -32,7 +32,7 @@ std::string stats_json(const FrameStats& s) {
                 "{\"frame\": %d, \"feathers\": %zu, \"skipped\": %zu, \"procedurals\": %zu, "
                 "\"groups\": %zu, \"bytes\": %zu, \"seconds\": %.6f, \"seconds_groom\": %.6f, "
                 "\"seconds_barbs\": %.6f, \"seconds_interpenetration\": %.6f, \"seconds_measure\": %.6f, "
-                "\"cvs_inside_skin_before\": %zu, \"cvs_inside_skin_after\": %zu, "
+                "\"cvs_inside_skin_before\": %lld, \"cvs_inside_skin_after\": %zu, "
                 "\"close_probes_before\": %zu, \"close_probes_after\": %zu, "
                 "\"close_pairs_before\": %lld, \"close_pairs_after\": %lld, "
                 "\"skin_covered_before\": %.4f, \"skin_covered_after\": %.4f, "

@@ -519,7 +519,8 @@ TEST_F(GroomTest, Solvers) {
   json g = minimal();
   g["solvers"] = json::parse(R"({
     "barbs": {"enabled": false, "offset": 0.05},
-    "interpenetration": {"enabled": true, "gap": 0.002, "iterations": 12, "sheet_barbs": 20},
+    "interpenetration": {"enabled": true, "gap": 0.002, "iterations": 12, "sheet_barbs": 20,
+                         "max_lift": 0.25, "max_barb_turn": 40},
     "coherence": {"enabled": false, "max_turn": 30},
     "slide": {"enabled": true},
     "dynamics": {"enabled": true, "particles": 5, "substeps": 4, "damping": 0.2,
@@ -532,6 +533,10 @@ TEST_F(GroomTest, Solvers) {
   EXPECT_FLOAT_EQ(r.solvers.interpenetration_gap, 0.002f);
   EXPECT_EQ(r.solvers.interpenetration_iterations, 12);
   EXPECT_EQ(r.solvers.interpenetration_sheet_barbs, 20);
+  EXPECT_FLOAT_EQ(r.solvers.interpenetration_max_lift, 0.25f);
+  EXPECT_FLOAT_EQ(r.solvers.interpenetration_max_barb_turn, 40.0f);
+  EXPECT_TRUE(std::isinf(d.solvers.interpenetration_max_lift)) << "no cap by default";
+  EXPECT_TRUE(std::isinf(d.solvers.interpenetration_max_barb_turn));
   EXPECT_FALSE(r.solvers.coherence);
   EXPECT_FLOAT_EQ(r.solvers.max_turn, 30.0f);
   EXPECT_TRUE(r.solvers.slide);
@@ -562,6 +567,35 @@ TEST_F(GroomTest, Solvers) {
                "solvers.interpenetration.sheet_barbs", "");
   expect_error(with(R"({"interpenetration": {"sheet_barbs": 65}})"),
                "solvers.interpenetration.sheet_barbs", "");
+  expect_error(with(R"({"interpenetration": {"max_lift": -0.1}})"),
+               "solvers.interpenetration.max_lift", "");
+  expect_error(with(R"({"interpenetration": {"max_barb_turn": 181}})"),
+               "solvers.interpenetration.max_barb_turn", "");
+}
+
+TEST_F(GroomTest, BareSkinAndLayers) {
+  write_map("maps/bare.exr", 1.0f);
+  write_map("maps/a.exr", 0.25f);
+  json g = minimal();
+  EXPECT_EQ(read(g).bare, nullptr);
+  EXPECT_EQ(read(g).systems[0].layer.at({0.5f, 0.5f}), 0.0f);
+  g["bare"] = "maps/bare.exr";
+  g["systems"][0]["layer"] = {{"map", "maps/a.exr"}, {"scale", 8}};
+  g["systems"].push_back({{"name", "second"}, {"layer", -2}});
+  const Groom r = read(g);
+  ASSERT_NE(r.bare, nullptr);
+  EXPECT_EQ(r.bare->name(), path("maps/bare.exr"));
+  // Every system holds the groom's bare map: none grows there.
+  for (const FeatherSystem& s : r.systems) EXPECT_EQ(s.bare, r.bare);
+  EXPECT_FLOAT_EQ(r.systems[0].layer.at({0.5f, 0.5f}), 2.0f);
+  EXPECT_FLOAT_EQ(r.systems[1].layer.at({0.5f, 0.5f}), -2.0f);
+  g["bare"] = 1;
+  expect_error(g, "bare", "expected a string (an OpenEXR file)");
+  g["bare"] = "maps/absent.exr";
+  expect_error(g, "bare", path("maps/absent.exr") + ": no such file");
+  g = minimal();
+  g["systems"][0]["layer"] = 2e6;
+  expect_error(g, "systems[0].layer", "");
 }
 
 TEST_F(GroomTest, VersionIsCheckedFirst) {

@@ -234,6 +234,66 @@ TEST(Interpenetration, LayeringFollowsTheRachisNotTheIds) {
   EXPECT_NE(std::memcmp(a[0].poses.data(), b[0].poses.data(), sizeof(FeatherPose)), 0);
 }
 
+// A higher layer lies on top whatever the positions: with B's layer above
+// A's, B (downstream, under by position) rises over A, and A's barbs turn
+// down; the same layers give the result of no layers at all.
+TEST(Interpenetration, AHigherLayerLiesOnTop) {
+  const std::vector<Feather> before = piercing_pair();
+  std::vector<Feather> plain = before, same = before, swapped = before;
+  resolve_interpenetration(plain, default_options(plain));
+  InterpenetrationOptions o = default_options(same);
+  o.layers = {3.0f, 3.0f};
+  resolve_interpenetration(same, o);
+  for (std::size_t i = 0; i < 2; ++i) EXPECT_TRUE(same_bits(same[i], plain[i])) << i;
+  o.layers = {0.0f, 1.0f};
+  const InterpenetrationStats st = resolve_interpenetration(swapped, o);
+  EXPECT_GT(st.moved, 0u);
+  EXPECT_EQ(count_close_pairs(swapped), 0u);
+  // B's rachis rose (it is on top now); A's did not.
+  const glm::vec3 y(0, 1, 0);
+  auto rise = [&](const std::vector<Feather>& v, std::size_t i) {
+    return glm::dot(v[i].poses[0].rachis[3] - before[i].poses[0].rachis[3], y);
+  };
+  EXPECT_GT(rise(swapped, 1), 0.0f);
+  EXPECT_LE(rise(swapped, 0), 0.0f);
+  EXPECT_GT(rise(plain, 0), 0.0f) << "by position, A is on top";
+}
+
+// The caps hold over all rounds: no rachis CV rises more than max_lift of
+// its length, no control barb turns more than max_barb_turn.
+TEST(Interpenetration, CapsBoundTheLiftAndTheTurn) {
+  const std::vector<Feather> before = sphere_feathers(300, 15.0f, true);
+  std::vector<Feather> v = before;
+  InterpenetrationOptions o = default_options(v);
+  o.max_lift = 0.02f;
+  o.max_barb_turn = 5.0f;
+  resolve_interpenetration(v, o);
+  std::vector<Feather> free = before;
+  resolve_interpenetration(free, default_options(free));
+  float most_lift = 0.0f, free_lift = 0.0f, most_turn = 0.0f;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const FeatherPose& a = before[i].poses[0];
+    const FeatherPose& b = v[i].poses[0];
+    const float length = bezier_arc_length(a.rachis);
+    for (std::size_t j = 1; j < 4; ++j) {
+      most_lift = std::max(most_lift, glm::distance(a.rachis[j], b.rachis[j]) / length);
+      free_lift = std::max(free_lift, glm::distance(a.rachis[j], free[i].poses[0].rachis[j]) / length);
+    }
+    for (int side = 0; side < 2; ++side)
+      for (int k = 0; k < before[i].params[std::size_t(side)].count; ++k) {
+        const Cubic3& p = a.barbs[std::size_t(side)][std::size_t(k)];
+        const Cubic3& q = b.barbs[std::size_t(side)][std::size_t(k)];
+        // The chord's turn, the rachis's carry taken out.
+        const glm::vec3 c0 = p[3] - p[0], c1 = q[3] - q[0];
+        const float c = glm::dot(c0, c1) / (glm::length(c0) * glm::length(c1));
+        most_turn = std::max(most_turn, glm::degrees(std::acos(std::clamp(c, -1.0f, 1.0f))));
+      }
+  }
+  EXPECT_LE(most_lift, 0.02f * 1.001f + 1e-6f);
+  EXPECT_GT(free_lift, 0.02f) << "without the caps the lift is larger";
+  EXPECT_LE(most_turn, 5.0f + 0.05f);
+}
+
 TEST(Interpenetration, EveryMotionSampleIsSolved) {
   std::vector<Feather> v = piercing_pair(0.15f, 3);
   const std::vector<Feather> before = v;

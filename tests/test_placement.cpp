@@ -501,6 +501,33 @@ TEST(Placement, NothingWhereDensityIsZero) {
     }
 }
 
+TEST(Placement, NothingGrowsOnBareSkin) {
+  // The groom's bare map: the left half of the square is bare.
+  const Mesh m = grid_mesh(4, 4);
+  FeatherSystem s = constant_system(0.03f);
+  const std::size_t all = place_follicles(m, s, 0).size();
+  s.bare = make_map(64, 64, [](float u, float) {
+    return glm::vec4(u < 0.5f ? 1.0f : 0.0f, 0.0f, 0.0f, 1.0f);
+  });
+  const std::vector<Follicle> fs = place_follicles(m, s, 0);
+  expect_valid_follicles(m, fs);
+  for (const Follicle& f : fs) EXPECT_LT(s.bare->sample(f.uv).r, 0.5f) << describe(f);
+  EXPECT_GT(double(fs.size()), 0.4 * double(all));
+  EXPECT_LT(double(fs.size()), 0.6 * double(all));
+  // An explicit follicle on bare skin is an error that names it; off it, it grows.
+  s.follicles = {{0.75f, 0.5f}};
+  EXPECT_EQ(place_follicles(m, s, 0).size(), fs.size() + 1);
+  s.follicles = {{0.25f, 0.5f}};
+  try {
+    place_follicles(m, s, 0);
+    FAIL() << "a follicle on bare skin";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("explicit follicle at uv (0.25, 0.5) lies on bare skin"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(Placement, RegionMaskRespected) {
   // Two triangles, a small painted disc well inside one of them: the
   // sampling must look inside large triangles.

@@ -265,18 +265,23 @@ namespace {
 TEST(RibgenSolvers, BarbsEndOutsideTheSkin) {
   Groom groom = read_groom(kBird);
   TempDir out;
-  Generator gen(groom, options_for(out.path));
+  RibgenOptions o = options_for(out.path);
+  o.measure = true;
+  Generator gen(groom, o);
   gen.simulate(1, 3);
   const FrameStats s = gen.write_frame(3);
-  EXPECT_GT(s.cvs_inside_skin_before, 0u) << "the example's feathers reach into its skin";
+  EXPECT_GT(s.cvs_inside_skin_before, 0) << "the example's feathers reach into its skin";
   EXPECT_EQ(s.cvs_inside_skin_after, 0u);
   // Switched off, nothing is counted or moved.
   groom.solvers.barbs = false;
   TempDir off;
-  Generator plain(groom, options_for(off.path));
+  RibgenOptions po = options_for(off.path);
+  po.measure = true;
+  Generator plain(groom, po);
   plain.simulate(1, 3);
   const FrameStats p = plain.write_frame(3);
-  EXPECT_EQ(p.cvs_inside_skin_before, 0u);
+  EXPECT_EQ(p.cvs_inside_skin_before, -1) << "not counted with the barb solver off";
+  EXPECT_EQ(p.cvs_inside_skin_after, 0u);
   EXPECT_NE(read(out.path / "bird.0003.0_0.rib"), read(off.path / "bird.0003.0_0.rib"));
 }
 
@@ -286,14 +291,16 @@ TEST(RibgenSolvers, BarbsEndOutsideTheSkin) {
 TEST(RibgenSolvers, KeptSkinsAnswerAsNewOnes) {
   Groom groom = read_groom(kBird);
   TempDir a, b;
-  Generator ga(groom, options_for(a.path));
+  RibgenOptions oa = options_for(a.path), ob = options_for(b.path);
+  oa.measure = ob.measure = true;
+  Generator ga(groom, oa);
   ga.simulate(1, 4);
   ga.write_frame(2);
   const FrameStats sa = ga.write_frame(4);
-  Generator gb(groom, options_for(b.path));
+  Generator gb(groom, ob);
   gb.simulate(1, 4);
   const FrameStats sb = gb.write_frame(4);
-  EXPECT_GT(sb.cvs_inside_skin_before, 0u) << "the barb solver has work on frame 4";
+  EXPECT_GT(sb.cvs_inside_skin_before, 0) << "the barb solver has work on frame 4";
   EXPECT_EQ(sa.cvs_inside_skin_before, sb.cvs_inside_skin_before);
   // The same files, but for the folder they name.
   auto text = [](const fs::path& dir, const std::string& n) {

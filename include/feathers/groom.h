@@ -13,6 +13,7 @@
 #include <glm/vec3.hpp>
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -66,6 +67,9 @@ struct FeatherSystem {
 
   /// Where feathers grow: texels whose red channel is >= 0.5; nullptr: everywhere.
   std::shared_ptr<const TextureMap> region;
+  /// The groom's bare skin (Groom::bare), where no follicle of any system
+  /// grows: texels whose red channel is >= 0.5; nullptr: none.
+  std::shared_ptr<const TextureMap> bare;
   /// Multiplies the follicle density, in [0, 1]: 0 grows nothing there.
   Attribute density{1.0f};
   /// Distance between neighbouring follicles as a fraction of the rachis
@@ -83,6 +87,11 @@ struct FeatherSystem {
   Attribute roll{0.0f};         ///< twist of the vane about the rachis
   Attribute curvature{10.0f};   ///< bend of the rachis toward the skin over its length
   Attribute stiffness{0.9f};    ///< for dynamics, in [0, 1]
+  /// Interpenetration's layering: where feathers of different layers meet,
+  /// the higher one lies on top, whatever their positions (coverts over
+  /// flight feathers, a wing over the body's feathers); feathers of the same
+  /// layer are layered by position. Any number in [-1e6, 1e6].
+  Attribute layer{0.0f};
 
   // Barbs; widths are fractions of the rachis length.
   Attribute barbs{60.0f};  ///< barbs per side at full detail
@@ -119,6 +128,11 @@ struct SolverSettings {
   int interpenetration_iterations = 64;
   /// Barbs a side of the sheets it sees (InterpenetrationOptions::sheet_barbs).
   int interpenetration_sheet_barbs = kDefaultSheetBarbs;
+  /// Caps of what interpenetration may lift a rachis (fraction of its
+  /// length) and turn a barb (degrees) over all its rounds
+  /// (InterpenetrationOptions::max_lift, max_barb_turn).
+  float interpenetration_max_lift = std::numeric_limits<float>::infinity();
+  float interpenetration_max_barb_turn = std::numeric_limits<float>::infinity();
   bool coherence = true;       ///< limit how far a follicle's frame turns in one frame
   float max_turn = 15.0f;      ///< degrees per frame, beyond the turn of the skin around the follicle
   /// Feathers follow the skin around them (patch_rotation from the rest
@@ -207,6 +221,12 @@ struct Groom {
   bool motion_blur() const { return shutter_close > shutter_open && motion_samples > 1; }
 
   SolverSettings solvers;
+
+  /// The creature's bare skin (beak, eyes, legs and feet): texels whose red
+  /// channel is >= 0.5. No system grows a follicle there (each system holds
+  /// it as FeatherSystem::bare), and the coverage measure leaves it out.
+  /// nullptr: no bare skin.
+  std::shared_ptr<const TextureMap> bare;
 
   std::vector<FeatherSystem> systems;
 };

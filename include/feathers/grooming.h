@@ -92,7 +92,7 @@ Cubic3 groom_rachis(const SkinFrame& skin, float length, float inclination, floa
 /// The grooming attributes of a system at a UV, clamped to their documented
 /// ranges (maps can hold any value).
 struct GroomValues {
-  float length, inclination, polar, roll, curvature, stiffness;
+  float length, inclination, polar, roll, curvature, stiffness, layer;
   float barbs, barb_width_root, barb_width_tip, rachis_width_root, rachis_width_tip;
   glm::vec3 color;
 };

@@ -106,6 +106,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <limits>
 #include <vector>
 
 namespace feathers {
@@ -142,6 +143,17 @@ struct InterpenetrationOptions {
   /// the skin and the feather on top rises instead. It must be
   /// deterministic and may move only that sample's control barbs.
   std::function<void(Feather&, std::size_t sample)> constrain;
+  /// The most that all rounds together may lift a feather's rachis CV, as a
+  /// fraction of its rachis's arc length (infinity: no cap), and turn one of
+  /// its control barbs, in degrees: so that a feather among many that lie
+  /// over it rises only so far off its skin and stays a feather lying down.
+  float max_lift = std::numeric_limits<float>::infinity();
+  float max_barb_turn = std::numeric_limits<float>::infinity();
+  /// Per feather (in the order of the vector solved; empty: all 0), its
+  /// layer: where feathers of different layers meet, the higher one is on
+  /// top, whatever the positions of their roots; feathers of one layer are
+  /// layered by position (see the file comment). NaN is taken as 0.
+  std::vector<float> layers;
 };
 
 struct InterpenetrationStats {

@@ -83,7 +83,13 @@ struct FrameStats {
   double seconds_interpenetration = 0.0;  ///< interpenetration, with the barb solver it calls
   double seconds_measure = 0.0;           ///< the measures of RibgenOptions::measure
   // The solvers (zero when switched off).
-  std::size_t cvs_inside_skin_before = 0;  ///< control-barb CVs (but roots) inside the skin
+  /// With the barb solver on, the CVs feather_detail emits at full detail
+  /// (solve_emitted: rachis CVs 1..3 and every barb CV but its root,
+  /// interpolated barbs included, every motion sample) inside the skin of
+  /// their sample, as written, after every solver (0 unless the solver gave
+  /// up on some); with RibgenOptions::measure also (else -1) the same count
+  /// as groomed, before any solver.
+  long long cvs_inside_skin_before = -1;
   std::size_t cvs_inside_skin_after = 0;
   std::size_t close_probes_before = 0;  ///< interpenetration probes too close to a feather on top
   std::size_t close_probes_after = 0;
@@ -93,8 +99,9 @@ struct FrameStats {
   long long close_pairs_after = -1;
   /// With measure (else -1): the fraction of the skin's vertices that see a
   /// vane along their normal within the longest rachis (count_covered, at
-  /// the first motion sample), before and after interpenetration: the
-  /// feathers still cover the skin.
+  /// the first motion sample), before and after interpenetration, of the
+  /// vertices that can be seen: not bare (Groom::bare) and not inside the
+  /// skin (buried in another shell of it).
   double skin_covered_before = -1.0;
   double skin_covered_after = -1.0;
   double max_rachis_turn_deg = 0.0;        ///< with measure: the largest turn of a rachis root since the last frame
@@ -179,11 +186,15 @@ class Generator {
   /// (skin_patches, a feather's length across).
   std::vector<std::vector<std::uint32_t>> patches_;
   std::vector<float> patch_scales_;  ///< per follicle: its feather's length
+  std::vector<float> layers_;        ///< per follicle: its feather's layer (FeatherSystem::layer)
   std::vector<glm::vec3> rest_roots_;  ///< per follicle: its root on the rest shape
   /// The rest shape (groom's rest_frame) with its vertex normals, and each
   /// follicle's skin frame on it.
   std::vector<glm::vec3> rest_points_, rest_normals_;
   std::vector<SkinFrame> rest_frames_;
+  /// Per vertex of the mesh: whether the groom's bare map marks it (at every
+  /// UV it has); empty without a bare map. The coverage measure leaves them out.
+  std::vector<std::uint8_t> bare_vertices_;
   std::unique_ptr<AnimationCache> cache_;
   std::vector<System> systems_;
   /// This generator's own number (none shares it), which the skin queries
