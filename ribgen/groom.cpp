@@ -436,6 +436,45 @@ void read_camera(Reader& r, const json& j, const std::string& key, Groom& g) {
     r.fail(child(key, "up"), "zero or parallel to the view direction");
 }
 
+/// `display`: the image file's name, or {"file", "driver", "mode",
+/// "quantize", "gamma"}.
+void read_display(Reader& r, const json& j, const std::string& key, DisplaySettings& d) {
+  if (j.is_string()) {
+    d.file = r.string(j, key);
+    return;
+  }
+  if (!j.is_object()) r.expected(key, "a file name or a display object", j);
+  r.object(j, key, {"file", "driver", "mode", "quantize", "gamma"});
+  using K = const std::string&;
+  optional(j, key, "file", [&](const json& v, K k) { d.file = r.string(v, k); });
+  optional(j, key, "driver", [&](const json& v, K k) { d.driver = r.string(v, k); });
+  optional(j, key, "mode", [&](const json& v, K k) {
+    // RISpec 3.2's display modes (RiDisplay).
+    static const char* const kModes[] = {"rgb", "rgba", "rgbz", "rgbaz", "a", "z", "az"};
+    d.mode = r.string(v, k, true);
+    if (std::find(std::begin(kModes), std::end(kModes), d.mode) == std::end(kModes))
+      r.fail(k, "expected \"rgb\", \"rgba\", \"rgbz\", \"rgbaz\", \"a\", \"z\" or \"az\", got " +
+                    v.dump());
+  });
+  optional(j, key, "quantize", [&](const json& v, K k) {
+    const std::string what = "expected 8, 16 or \"float\", got ";
+    if (v.is_string()) {
+      if (v.get<std::string>() != "float") r.fail(k, what + v.dump());
+      d.quantize = DisplaySettings::Quantize::kFloat;
+      return;
+    }
+    if (!v.is_number()) r.fail(k, what + type_name(v));
+    const double bits = v.get<double>();
+    if (bits == 8.0)
+      d.quantize = DisplaySettings::Quantize::k8Bit;
+    else if (bits == 16.0)
+      d.quantize = DisplaySettings::Quantize::k16Bit;
+    else
+      r.fail(k, what + v.dump());
+  });
+  optional(j, key, "gamma", [&](const json& v, K k) { d.gamma = r.real(v, k, Range::above(0.0)); });
+}
+
 Light read_light(Reader& r, const json& j, const std::string& key) {
   r.object(j, key, {"type", "name", "from", "to", "color", "intensity", "cone_angle", "cone_delta",
                     "beam_distribution", "shadow"});
@@ -696,7 +735,7 @@ Groom read_groom(const std::string& path) {
            [&](const json& v, K k) { g.pixel_samples = r.int32(v, k, 1, 256); });
   optional(top, "", "shading_rate",
            [&](const json& v, K k) { g.shading_rate = r.real(v, k, Range::above(0.0)); });
-  optional(top, "", "display", [&](const json& v, K k) { g.display = r.string(v, k); });
+  optional(top, "", "display", [&](const json& v, K k) { read_display(r, v, k, g.display); });
   optional(top, "", "camera", [&](const json& v, K k) { read_camera(r, v, k, g); });
   if (auto it = top.find("lights"); it != top.end()) {
     r.array(*it, "lights");

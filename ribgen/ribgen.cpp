@@ -188,6 +188,22 @@ void write_camera(RibWriter& rib, const Groom& g) {
   rib.request("Transform").floats(m, 16);
 }
 
+/// The beauty image, per RISpec 3.2: Display name type mode; Quantize
+/// "rgba" one min max ditheramplitude (8-bit 255 0 255 0.5, 16-bit 65535 0
+/// 65535 0.5, float 0 0 0 0: not quantised); Exposure gain gamma, always
+/// written (1 1 for a linear image), so that the frame says what it asks
+/// for whatever a renderer's own defaults. Options of this frame only: the
+/// shadow passes, in files of their own, keep their depth unencoded.
+void write_display(RibWriter& rib, const Groom& g, int frame) {
+  const DisplaySettings& d = g.display;
+  const std::string file = replace_all(replace_all(d.file, "NAME", g.name), "####", pad4(frame));
+  rib.request("Display").str(file).str(d.driver).str(d.mode);
+  using Q = DisplaySettings::Quantize;
+  const int one = d.quantize == Q::k8Bit ? 255 : d.quantize == Q::k16Bit ? 65535 : 0;
+  rib.request("Quantize").str("rgba").num(one).num(0).num(one).num(one > 0 ? 0.5f : 0.0f);
+  rib.request("Exposure").num(1.0f).num(d.gamma);
+}
+
 }  // namespace
 
 std::string executable_folder() {
@@ -814,9 +830,7 @@ FrameStats Generator::write_frame(int frame) const {
         out += header;
         if (!out.empty() && out.back() != '\n') out.push_back('\n');
       } else {
-        const std::string display =
-            replace_all(replace_all(groom_.display, "NAME", groom_.name), "####", pad4(frame));
-        rib.request("Display").str(display).str("tiff").str("rgba");
+        write_display(rib, groom_, frame);
         rib.request("Format").num(groom_.width).num(groom_.height).num(groom_.pixel_aspect);
         rib.request("PixelSamples").num(float(groom_.pixel_samples)).num(float(groom_.pixel_samples));
         rib.request("ShadingRate").num(groom_.shading_rate);

@@ -91,7 +91,11 @@ TEST_F(GroomTest, Defaults) {
   EXPECT_EQ(g.pixel_aspect, 1.0f);
   EXPECT_EQ(g.pixel_samples, 4);
   EXPECT_EQ(g.shading_rate, 1.0f);
-  EXPECT_EQ(g.display, "NAME.####.tif");
+  EXPECT_EQ(g.display.file, "NAME.####.tif");
+  EXPECT_EQ(g.display.driver, "tiff");
+  EXPECT_EQ(g.display.mode, "rgba");
+  EXPECT_EQ(g.display.quantize, DisplaySettings::Quantize::k8Bit);
+  EXPECT_EQ(g.display.gamma, 2.2f);
   EXPECT_EQ(g.camera_position, glm::vec3(0.0f, 0.0f, -10.0f));
   EXPECT_EQ(g.camera_look_at, glm::vec3(0.0f));
   EXPECT_EQ(g.camera_up, glm::vec3(0.0f, 1.0f, 0.0f));
@@ -230,7 +234,11 @@ TEST_F(GroomTest, EveryKey) {
   EXPECT_EQ(r.pixel_aspect, 1.5f);
   EXPECT_EQ(r.pixel_samples, 6);
   EXPECT_EQ(r.shading_rate, 0.5f);
-  EXPECT_EQ(r.display, "out/NAME.####.exr");
+  EXPECT_EQ(r.display.file, "out/NAME.####.exr");
+  EXPECT_EQ(r.display.driver, "tiff") << "the string form names the file only";
+  EXPECT_EQ(r.display.mode, "rgba");
+  EXPECT_EQ(r.display.quantize, DisplaySettings::Quantize::k8Bit);
+  EXPECT_EQ(r.display.gamma, 2.2f);
   EXPECT_EQ(r.camera_position, glm::vec3(1.0f, 2.0f, 3.0f));
   EXPECT_EQ(r.camera_look_at, glm::vec3(0.0f, 1.0f, 0.0f));
   EXPECT_EQ(r.camera_up, glm::vec3(0.0f, 0.0f, 1.0f));
@@ -322,6 +330,39 @@ TEST_F(GroomTest, EveryKey) {
   EXPECT_EQ(b.seed, 0u);
   EXPECT_EQ(b.color.constant, glm::vec3(0.2f, 0.3f, 0.4f));
   EXPECT_FALSE(b.length.is_map());
+}
+
+TEST_F(GroomTest, DisplayObject) {
+  json g = minimal();
+  g["display"] = {{"file", "out/NAME.####.exr"}, {"driver", "openexr"}, {"mode", "rgbaz"},
+                  {"quantize", "float"}, {"gamma", 1}};
+  Groom r = read(g);
+  EXPECT_EQ(r.display.file, "out/NAME.####.exr");
+  EXPECT_EQ(r.display.driver, "openexr");
+  EXPECT_EQ(r.display.mode, "rgbaz");
+  EXPECT_EQ(r.display.quantize, DisplaySettings::Quantize::kFloat);
+  EXPECT_EQ(r.display.gamma, 1.0f);
+
+  // Every key has its default; 16 is taken, as a whole float too.
+  g["display"] = {{"quantize", 16.0}};
+  r = read(g);
+  EXPECT_EQ(r.display.file, "NAME.####.tif");
+  EXPECT_EQ(r.display.driver, "tiff");
+  EXPECT_EQ(r.display.mode, "rgba");
+  EXPECT_EQ(r.display.quantize, DisplaySettings::Quantize::k16Bit);
+  EXPECT_EQ(r.display.gamma, 2.2f);
+  g["display"] = json::object();
+  r = read(g);
+  EXPECT_EQ(r.display.file, "NAME.####.tif");
+  EXPECT_EQ(r.display.quantize, DisplaySettings::Quantize::k8Bit);
+
+  for (const char* mode : {"rgb", "rgba", "rgbz", "rgbaz", "a", "z", "az"}) {
+    g["display"] = {{"mode", mode}, {"quantize", 8}, {"gamma", 1.8}};
+    r = read(g);
+    EXPECT_EQ(r.display.mode, mode);
+    EXPECT_EQ(r.display.quantize, DisplaySettings::Quantize::k8Bit);
+    EXPECT_EQ(r.display.gamma, 1.8f);
+  }
 }
 
 TEST_F(GroomTest, DefaultSystemNamesCountFromZero) {
@@ -485,6 +526,14 @@ TEST_F(GroomTest, UnknownKeyAtEveryLevel) {
                  g["skin"] = {{"shader", "matte"}};
                }),
                "skin.shader", "unknown key");
+  expect_error(with([](json& g) {
+                 g["display"] = {{"gama", 1}};
+               }),
+               "display.gama", "unknown key (did you mean \"gamma\"?)");
+  expect_error(with([](json& g) {
+                 g["display"] = {{"quantise", 16}};
+               }),
+               "display.quantise", "unknown key (did you mean \"quantize\"?)");
   expect_error(with([](json& g) { g["systems"][0]["lenght"] = 1; }), "systems[0].lenght",
                "unknown key (did you mean \"length\"?)");
   expect_error(with([](json& g) {
@@ -593,7 +642,28 @@ TEST_F(GroomTest, WrongTypes) {
       {"/format", {640, 480, "1"}, "format[2]", "expected a number, got a string"},
       {"/pixel_samples", true, "pixel_samples", "expected an integer, got a boolean"},
       {"/shading_rate", "1", "shading_rate", "expected a number, got a string"},
-      {"/display", nullptr, "display", "expected a string, got null"},
+      {"/display", nullptr, "display", "expected a file name or a display object, got null"},
+      {"/display", {"a.tif"}, "display", "expected a file name or a display object, got an array"},
+      {"/display", "", "display", "must not be empty"},
+      {"/display", {{"file", 1}}, "display.file", "expected a string, got an integer"},
+      {"/display", {{"file", ""}}, "display.file", "must not be empty"},
+      {"/display", {{"driver", ""}}, "display.driver", "must not be empty"},
+      {"/display", {{"driver", true}}, "display.driver", "expected a string, got a boolean"},
+      {"/display", {{"mode", "rgbaa"}}, "display.mode",
+       "expected \"rgb\", \"rgba\", \"rgbz\", \"rgbaz\", \"a\", \"z\" or \"az\", got \"rgbaa\""},
+      {"/display", {{"mode", ""}}, "display.mode", "got \"\""},
+      {"/display", {{"mode", 4}}, "display.mode", "expected a string, got an integer"},
+      {"/display", {{"quantize", 12}}, "display.quantize",
+       "expected 8, 16 or \"float\", got 12"},
+      {"/display", {{"quantize", 8.5}}, "display.quantize",
+       "expected 8, 16 or \"float\", got 8.5"},
+      {"/display", {{"quantize", "half"}}, "display.quantize",
+       "expected 8, 16 or \"float\", got \"half\""},
+      {"/display", {{"quantize", true}}, "display.quantize",
+       "expected 8, 16 or \"float\", got a boolean"},
+      {"/display", {{"gamma", "2.2"}}, "display.gamma", "expected a number, got a string"},
+      {"/display", {{"gamma", 0}}, "display.gamma", "must be > 0, got 0"},
+      {"/display", {{"gamma", -1}}, "display.gamma", "must be > 0, got -1"},
       {"/camera", json::array(), "camera", "expected an object, got an array"},
       {"/camera", {{"position", {0, 0}}}, "camera.position", "expected [x, y, z], got 2 entries"},
       {"/camera", {{"up", {0, "1", 0}}}, "camera.up[1]", "expected a number, got a string"},

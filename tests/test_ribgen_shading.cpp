@@ -5,6 +5,8 @@
 // hold the light's camera (fitted to everything the frame draws), the map's
 // Display, the skin and the archives; the beauty pass binds each map; the
 // preview renders a beauty frame with shadowed lights as unshadowed ones.
+// The beauty frame's Display, Quantize and Exposure as the groom's display
+// sets them, and none of it in the shadow passes.
 #include "feathers/groom.h"
 #include "feathers/preview.h"
 #include "feathers/preview_raster.h"
@@ -322,6 +324,142 @@ TEST(RibgenShadows, NoPassesWithoutLightsOfOursOrInRis) {
   write_frame1(tiny_groom(b.path, [](json& g) { g["shadows"] = {{"enabled", true}}; }), b.path,
                [](RibgenOptions& o) { o.shading_mode = "ris"; });
   EXPECT_FALSE(fs::exists(b.path / "tiny.0001.shadow_light0.rib")) << "RIS traces its shadows";
+}
+
+/// The frame header's requests before WorldBegin.
+std::vector<RibRequest> before_world(const std::vector<RibRequest>& rs) {
+  std::vector<RibRequest> out;
+  for (const RibRequest& r : rs) {
+    if (r.name == "WorldBegin") return out;
+    out.push_back(r);
+  }
+  ADD_FAILURE() << "no WorldBegin";
+  return out;
+}
+
+/// Display, Quantize and Exposure, one each, one after the other, before
+/// WorldBegin; returns the three.
+std::vector<const RibRequest*> display_requests(const std::vector<RibRequest>& header) {
+  std::vector<const RibRequest*> out;
+  for (std::size_t i = 0; i < header.size(); ++i)
+    if (header[i].name == "Display") {
+      EXPECT_TRUE(out.empty()) << "one Display";
+      EXPECT_LT(i + 2, header.size());
+      if (i + 2 >= header.size()) return {};
+      EXPECT_EQ(header[i + 1].name, "Quantize");
+      EXPECT_EQ(header[i + 2].name, "Exposure");
+      out = {&header[i], &header[i + 1], &header[i + 2]};
+    }
+  EXPECT_EQ(named(header, "Quantize").size(), 1u);
+  EXPECT_EQ(named(header, "Exposure").size(), 1u);
+  return out;
+}
+
+std::vector<double> numbers_after(const RibRequest& r, std::size_t first) {
+  std::vector<double> out;
+  for (std::size_t i = first; i < r.args.size(); ++i) {
+    EXPECT_EQ(r.args[i].kind, RibValue::Kind::kNumber) << r.name << " argument " << i;
+    out.push_back(r.args[i].number);
+  }
+  return out;
+}
+
+TEST(RibgenDisplay, TheDefaultIsAnEightBitImageEncodedForGamma22) {
+  TempDir dir;
+  write_frame1(tiny_groom(dir.path, [](json&) {}), dir.path);
+  const auto header = before_world(requests(dir.path / "tiny.0001.rib"));
+  const auto d = display_requests(header);
+  ASSERT_EQ(d.size(), 3u);
+  ASSERT_EQ(d[0]->args.size(), 3u);
+  EXPECT_EQ(d[0]->args[0].text, "tiny.0001.tif");
+  EXPECT_EQ(d[0]->args[1].text, "tiff");
+  EXPECT_EQ(d[0]->args[2].text, "rgba");
+  ASSERT_FALSE(d[1]->args.empty());
+  EXPECT_EQ(d[1]->args[0].text, "rgba");
+  EXPECT_EQ(numbers_after(*d[1], 1), (std::vector<double>{255, 0, 255, 0.5}));
+  const std::vector<double> e = numbers_after(*d[2], 0);
+  ASSERT_EQ(e.size(), 2u);
+  EXPECT_EQ(e[0], 1.0);
+  EXPECT_FLOAT_EQ(float(e[1]), 2.2f);
+  // The text as written, as docs/groom.md shows it.
+  const std::string text = read(dir.path / "tiny.0001.rib");
+  EXPECT_NE(text.find("Display \"tiny.0001.tif\" \"tiff\" \"rgba\"\n  Quantize \"rgba\" 255 0 255 "
+                      "0.5\n  Exposure 1 2.2\n"),
+            std::string::npos)
+      << text.substr(0, 400);
+}
+
+TEST(RibgenDisplay, TheObjectSetsEveryPart) {
+  struct Case {
+    json display;
+    std::vector<std::string> names;    // Display name type mode
+    std::vector<double> quantize;      // one min max ditheramplitude
+    double gamma;
+  };
+  const Case cases[] = {
+      {{{"file", "out/NAME.####.exr"}, {"driver", "openexr"}, {"quantize", "float"}, {"gamma", 1}},
+       {"out/tiny.0001.exr", "openexr", "rgba"},
+       {0, 0, 0, 0},
+       1.0},
+      {{{"quantize", 16}, {"mode", "rgb"}}, {"tiny.0001.tif", "tiff", "rgb"}, {65535, 0, 65535, 0.5}, 2.2},
+      {{{"quantize", 8}, {"gamma", 1.8}, {"driver", "it"}},
+       {"tiny.0001.tif", "it", "rgba"},
+       {255, 0, 255, 0.5},
+       1.8},
+      {"NAME_beauty.####.tif", {"tiny_beauty.0001.tif", "tiff", "rgba"}, {255, 0, 255, 0.5}, 2.2},
+  };
+  for (const Case& c : cases) {
+    TempDir dir;
+    write_frame1(tiny_groom(dir.path, [&](json& g) { g["display"] = c.display; }), dir.path);
+    const auto header = before_world(requests(dir.path / "tiny.0001.rib"));
+    const auto d = display_requests(header);
+    ASSERT_EQ(d.size(), 3u) << c.display.dump();
+    ASSERT_EQ(d[0]->args.size(), 3u);
+    for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(d[0]->args[i].text, c.names[i]) << c.display.dump();
+    EXPECT_EQ(d[1]->args.at(0).text, "rgba");
+    EXPECT_EQ(numbers_after(*d[1], 1), c.quantize) << c.display.dump();
+    const std::vector<double> e = numbers_after(*d[2], 0);
+    ASSERT_EQ(e.size(), 2u);
+    EXPECT_EQ(e[0], 1.0);
+    EXPECT_FLOAT_EQ(float(e[1]), float(c.gamma)) << c.display.dump();
+  }
+}
+
+TEST(RibgenDisplay, ShadowPassesKeepTheirDepthUnencoded) {
+  TempDir dir;
+  write_frame1(tiny_groom(dir.path,
+                          [](json& g) {
+                            four_lights(g);
+                            g["display"] = {{"quantize", 16}, {"gamma", 2.4}};
+                          }),
+               dir.path, [](RibgenOptions& o) { o.shadows = true; });
+  ASSERT_EQ(named(requests(dir.path / "tiny.0001.rib"), "Exposure").size(), 1u);
+  for (const char* light : {"key", "rim"}) {
+    const auto pass = requests(dir.path / ("tiny.0001.shadow_" + std::string(light) + ".rib"));
+    EXPECT_TRUE(named(pass, "Quantize").empty()) << light;
+    EXPECT_TRUE(named(pass, "Exposure").empty()) << light;
+    const auto display = named(pass, "Display");
+    ASSERT_EQ(display.size(), 1u);
+    EXPECT_EQ(display[0]->args.at(1).text, "shadow");
+    EXPECT_EQ(display[0]->args.at(2).text, "z");
+  }
+}
+
+TEST(RibgenDisplay, AHeaderOfTheStudiosWritesItsOwn) {
+  TempDir dir;
+  const fs::path header = dir.path / "header.rib";
+  std::ofstream(header) << "Display \"studio.tif\" \"tiff\" \"rgb\"\nFormat 32 24 1\nWorldBegin\n";
+  write_frame1(tiny_groom(dir.path,
+                          [&](json& g) {
+                            g["header"] = header.string();
+                            g["display"] = {{"gamma", 1}, {"quantize", "float"}};
+                          }),
+               dir.path);
+  const auto rs = requests(dir.path / "tiny.0001.rib");
+  ASSERT_EQ(named(rs, "Display").size(), 1u);
+  EXPECT_EQ(named(rs, "Display")[0]->args.at(0).text, "studio.tif");
+  EXPECT_TRUE(named(rs, "Quantize").empty());
+  EXPECT_TRUE(named(rs, "Exposure").empty());
 }
 
 preview::Image render(const fs::path& rib, preview::PreviewStats& stats) {

@@ -159,6 +159,23 @@ struct ShadowSettings {
   bool deep = false;      ///< deep shadow maps ("deepshad") instead of depth maps
 };
 
+/// The beauty frame's image: Display, Quantize and Exposure, written in
+/// the frame header before WorldBegin (not with `header`, which writes its
+/// own). The defaults give a display-encoded 8-bit image (gamma 2.2) that
+/// looks as the preview's PNG does; gamma 1 with float quantisation gives
+/// linear floats, as the preview's EXR holds.
+struct DisplaySettings {
+  /// The values quantised to: Quantize's "one" and "max" are 255 (8-bit),
+  /// 65535 (16-bit) or 0 (float: not quantised).
+  enum class Quantize { k8Bit, k16Bit, kFloat };
+
+  std::string file = "NAME.####.tif";  ///< Display's name; NAME and #### are replaced
+  std::string driver = "tiff";         ///< Display's type: the renderer's display driver
+  std::string mode = "rgba";           ///< one of RISpec's modes: rgb rgba rgbz rgbaz a z az
+  Quantize quantize = Quantize::k8Bit;
+  float gamma = 2.2f;                  ///< Exposure 1 gamma: the image holds colour^(1/gamma)
+};
+
 struct Groom {
   std::string path;  ///< of the groom file itself
   std::string folder;  ///< its folder, which relative paths start from
@@ -176,7 +193,7 @@ struct Groom {
   float pixel_aspect = 1.0f;
   int pixel_samples = 4;
   float shading_rate = 1.0f;
-  std::string display = "NAME.####.tif";  ///< NAME and #### are replaced
+  DisplaySettings display;
   glm::vec3 camera_position{0.0f, 0.0f, -10.0f};
   glm::vec3 camera_look_at{0.0f};
   glm::vec3 camera_up{0.0f, 1.0f, 0.0f};
