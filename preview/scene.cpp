@@ -720,9 +720,12 @@ void Scene::polygons(const std::vector<int>& nverts, const std::vector<int>& ver
                                                                                     : pi;
           if (3 * idx + 2 < Cs->n) col = at3(Cs, idx);
         }
-        shade_lights(pc[k], lights);
-        const glm::vec3 c = shading::shade_skin(a.skin, col, nrm, -glm::normalize(pc[k]),
-                                                lights.data(), lights.size(), ambient);
+        glm::vec3 c = col;  // Surface "constant": Ci = Cs, unlit
+        if (a.surface != "constant") {
+          shade_lights(pc[k], lights);
+          c = shading::shade_skin(a.skin, col, nrm, -glm::normalize(pc[k]), lights.data(),
+                                  lights.size(), ambient);
+        }
         const glm::vec3 r = camera_.to_raster(pc[k]);
         ids[k] = draw_.add_vertex({r.x, r.y, 1.0f / pc[k].z, c.r, c.g, c.b});
       }

@@ -501,6 +501,37 @@ TEST(PreviewRib, LightsBelongToTheAttributeState) {
   EXPECT_NEAR(im.at(53, 24)[3], 1.0f, 1e-4f);
 }
 
+/// One unit a pixel: an orthographic camera on a 64 x 48 screen, raster
+/// (x + 32, 24 - y); world space is camera space (z forward).
+const char* kUnitHeader =
+    "Format 64 48 1\n"
+    "Projection \"orthographic\"\n"
+    "ScreenWindow -32 32 -24 24\n"
+    "WorldBegin\n"
+    "LightSource \"distantlight\" 1 \"intensity\" [2] \"from\" [0 0 0] \"to\" [0.3 -0.2 1]\n";
+
+TEST(PreviewRib, ConstantSurfaceIsItsColourUnlit) {
+  const std::string dir = temp_dir("constant");
+  const std::string square =
+      "Color [0.2 0.4 0.6]\nPolygon \"P\" [-8 -8 5  8 -8 5  8 8 5  -8 8 5]\nWorldEnd\n";
+  write(dir + "/constant.rib", std::string(kUnitHeader) + "Surface \"constant\"\n" + square);
+  write(dir + "/matte.rib", std::string(kUnitHeader) + "Surface \"matte\"\n" + square);
+  Image constant, matte;
+  PreviewStats st;
+  std::string error;
+  ASSERT_TRUE(render(dir + "/constant.rib", constant, st, error)) << error;
+  EXPECT_TRUE(st.warnings.empty()) << st.warnings.at(0);
+  ASSERT_TRUE(render(dir + "/matte.rib", matte, st, error)) << error;
+  // Raster (24 .. 40) x (16 .. 32): pixel (32, 24) is inside.
+  const float* c = constant.at(32, 24);
+  EXPECT_FLOAT_EQ(c[0], 0.2f);
+  EXPECT_FLOAT_EQ(c[1], 0.4f);
+  EXPECT_FLOAT_EQ(c[2], 0.6f);
+  EXPECT_FLOAT_EQ(c[3], 1.0f);
+  EXPECT_FLOAT_EQ(constant.at(24, 16)[0], 0.2f) << "the same at every vertex: not shaded";
+  EXPECT_GT(std::fabs(matte.at(32, 24)[0] - 0.2f), 0.02f) << "matte is lit, constant is not";
+}
+
 TEST(PreviewRib, ErrorsNameTheFileAndLine) {
   const std::string dir = temp_dir("errors");
   Image im;

@@ -11,7 +11,7 @@
 // N when given, the camera otherwise), shaded with feathers::shading at their
 // tessellation vertices (with Surface "feather"'s texture, when it is an
 // OpenEXR image, looked up at the curves' s and t); polygons, meshes and
-// spheres are shaded as skin.
+// spheres are shaded as skin (Surface "constant": Cs, unlit).
 // docs/preview.md lists every request and what the preview makes of it.
 #pragma once
 
