@@ -334,8 +334,11 @@ TEST_F(GroomTest, EveryKey) {
 
 TEST_F(GroomTest, DisplayObject) {
   json g = minimal();
-  g["display"] = {{"file", "out/NAME.####.exr"}, {"driver", "openexr"}, {"mode", "rgbaz"},
-                  {"quantize", "float"}, {"gamma", 1}};
+  g["display"] = {{"file", "out/NAME.####.exr"},
+                  {"driver", "openexr"},
+                  {"mode", "rgbaz"},
+                  {"quantize", "float"},
+                  {"gamma", 1}};
   Groom r = read(g);
   EXPECT_EQ(r.display.file, "out/NAME.####.exr");
   EXPECT_EQ(r.display.driver, "openexr");
@@ -649,17 +652,21 @@ TEST_F(GroomTest, WrongTypes) {
       {"/display", {{"file", ""}}, "display.file", "must not be empty"},
       {"/display", {{"driver", ""}}, "display.driver", "must not be empty"},
       {"/display", {{"driver", true}}, "display.driver", "expected a string, got a boolean"},
-      {"/display", {{"mode", "rgbaa"}}, "display.mode",
+      {"/display",
+       {{"mode", "rgbaa"}},
+       "display.mode",
        "expected \"rgb\", \"rgba\", \"rgbz\", \"rgbaz\", \"a\", \"z\" or \"az\", got \"rgbaa\""},
       {"/display", {{"mode", ""}}, "display.mode", "got \"\""},
       {"/display", {{"mode", 4}}, "display.mode", "expected a string, got an integer"},
-      {"/display", {{"quantize", 12}}, "display.quantize",
-       "expected 8, 16 or \"float\", got 12"},
-      {"/display", {{"quantize", 8.5}}, "display.quantize",
-       "expected 8, 16 or \"float\", got 8.5"},
-      {"/display", {{"quantize", "half"}}, "display.quantize",
+      {"/display", {{"quantize", 12}}, "display.quantize", "expected 8, 16 or \"float\", got 12"},
+      {"/display", {{"quantize", 8.5}}, "display.quantize", "expected 8, 16 or \"float\", got 8.5"},
+      {"/display",
+       {{"quantize", "half"}},
+       "display.quantize",
        "expected 8, 16 or \"float\", got \"half\""},
-      {"/display", {{"quantize", true}}, "display.quantize",
+      {"/display",
+       {{"quantize", true}},
+       "display.quantize",
        "expected 8, 16 or \"float\", got a boolean"},
       {"/display", {{"gamma", "2.2"}}, "display.gamma", "expected a number, got a string"},
       {"/display", {{"gamma", 0}}, "display.gamma", "must be > 0, got 0"},

@@ -392,8 +392,8 @@ TEST(RibgenDisplay, TheDefaultIsAnEightBitImageEncodedForGamma22) {
 TEST(RibgenDisplay, TheObjectSetsEveryPart) {
   struct Case {
     json display;
-    std::vector<std::string> names;    // Display name type mode
-    std::vector<double> quantize;      // one min max ditheramplitude
+    std::vector<std::string> names;  // Display name type mode
+    std::vector<double> quantize;    // one min max ditheramplitude
     double gamma;
   };
   const Case cases[] = {
@@ -401,7 +401,10 @@ TEST(RibgenDisplay, TheObjectSetsEveryPart) {
        {"out/tiny.0001.exr", "openexr", "rgba"},
        {0, 0, 0, 0},
        1.0},
-      {{{"quantize", 16}, {"mode", "rgb"}}, {"tiny.0001.tif", "tiff", "rgb"}, {65535, 0, 65535, 0.5}, 2.2},
+      {{{"quantize", 16}, {"mode", "rgb"}},
+       {"tiny.0001.tif", "tiff", "rgb"},
+       {65535, 0, 65535, 0.5},
+       2.2},
       {{{"quantize", 8}, {"gamma", 1.8}, {"driver", "it"}},
        {"tiny.0001.tif", "it", "rgba"},
        {255, 0, 255, 0.5},
@@ -415,7 +418,8 @@ TEST(RibgenDisplay, TheObjectSetsEveryPart) {
     const auto d = display_requests(header);
     ASSERT_EQ(d.size(), 3u) << c.display.dump();
     ASSERT_EQ(d[0]->args.size(), 3u);
-    for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(d[0]->args[i].text, c.names[i]) << c.display.dump();
+    for (std::size_t i = 0; i < 3; ++i)
+      EXPECT_EQ(d[0]->args[i].text, c.names[i]) << c.display.dump();
     EXPECT_EQ(d[1]->args.at(0).text, "rgba");
     EXPECT_EQ(numbers_after(*d[1], 1), c.quantize) << c.display.dump();
     const std::vector<double> e = numbers_after(*d[2], 0);

@@ -173,7 +173,7 @@ struct DisplaySettings {
   std::string driver = "tiff";         ///< Display's type: the renderer's display driver
   std::string mode = "rgba";           ///< one of RISpec's modes: rgb rgba rgbz rgbaz a z az
   Quantize quantize = Quantize::k8Bit;
-  float gamma = 2.2f;                  ///< Exposure 1 gamma: the image holds colour^(1/gamma)
+  float gamma = 2.2f;  ///< Exposure 1 gamma: the image holds colour^(1/gamma)
 };
 
 struct Groom {
