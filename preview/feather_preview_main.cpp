@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
       "feather-preview"};
   std::string input, exr, png, procedural_path, archive_path, resolution;
   int samples = 0, threads = 1;
-  bool quiet = false;
+  bool quiet = false, skin_check = false;
   app.add_option("input", input, "RIB file to render")->required();
   app.add_option("-o,--output", exr, "OpenEXR image to write")->required();
   app.add_option("--png", png, "also write an 8-bit sRGB PNG");
@@ -52,7 +52,11 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 256));
   app.add_option("--threads", threads, "rasterising threads, 0 for all cores (default 1)")
       ->check(CLI::Range(0, 256));
-  app.add_flag("-q,--quiet", quiet, "print no summary");
+  app.add_flag("--skin-check", skin_check,
+               "draw the skin (every primitive but curves) constant blue, unlit, and print the "
+               "share of the creature's pixels (those with a covered sample) where it shows: "
+               "more than half of a pixel's covered samples hit skin");
+  app.add_flag("-q,--quiet", quiet, "print no summary (the skin check's line is still printed)");
   app.set_version_flag("--version", std::string("feather-preview ") + FEATHERS_VERSION_STRING);
   CLI11_PARSE(app, argc, argv);
 
@@ -63,6 +67,7 @@ int main(int argc, char** argv) {
   options.archive_path = archive_path;
   options.samples = samples;
   options.threads = threads;
+  options.skin_check = skin_check;
   if (!resolution.empty()) {
     int w = 0, h = 0;
     char x = 0, extra = 0;
@@ -110,6 +115,18 @@ int main(int argc, char** argv) {
               << " off screen), " << stats.archives_opened << " archives read ("
               << stats.archives_culled << " off screen), " << stats.curves << " curves, "
               << stats.triangles << " triangles, " << secs << " s\n";
+  }
+  if (skin_check) {
+    const double covered = double(stats.covered_pixels);
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "skin check: bare skin shows in %.1f%% of the creature's pixels (%zu of %zu; a "
+                  "pixel shows skin when more than half of its covered samples hit skin); on "
+                  "average %.1f%% of a creature pixel's covered samples hit skin\n",
+                  covered > 0 ? 100.0 * double(stats.skin_pixels) / covered : 0.0,
+                  stats.skin_pixels, stats.covered_pixels, 100.0 * stats.skin_sample_fraction);
+    std::cerr.flush();
+    std::cout << line << std::flush;
   }
   return 0;
 }

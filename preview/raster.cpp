@@ -4,15 +4,17 @@
 #include <atomic>
 #include <cmath>
 #include <thread>
+#include <type_traits>
 
 namespace feathers {
 FEATHERS_NAMESPACE_BEGIN
 namespace preview {
 
-void DrawList::add_triangle(std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+void DrawList::add_triangle(std::uint32_t a, std::uint32_t b, std::uint32_t c, bool skin) {
   indices_.push_back(a);
   indices_.push_back(b);
   indices_.push_back(c);
+  skin_.push_back(skin ? 1 : 0);
 }
 
 void DrawList::end_group() {
@@ -75,14 +77,19 @@ struct Tile {
 
 class TileRaster {
  public:
-  TileRaster(const Patterns& patterns, const Tile& t)
+  /// count: keep, per sample, whether its nearest triangle is skin.
+  TileRaster(const Patterns& patterns, const Tile& t, bool count)
       : pat_(patterns), t_(t), n_(std::size_t(patterns.n)) {
     const std::size_t samples = std::size_t(t.w()) * std::size_t(t.h()) * n_;
     depth_.assign(samples, 0.0f);
     colour_.assign(samples * 3, 0.0f);
+    if (count) skin_.assign(samples, 0);
   }
 
-  void triangle(const RasterVertex& a, RasterVertex b, RasterVertex c) {
+  /// kCount: the skin flag is kept (the tile was made with count); without,
+  /// the loop is the same as before there was a flag.
+  template <bool kCount>
+  void triangle(const RasterVertex& a, RasterVertex b, RasterVertex c, std::uint8_t skin) {
     float area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
     if (!(std::fabs(area) > 1e-12f)) return;
     if (area < 0) {
@@ -143,6 +150,7 @@ class TileRaster {
           float& d = depth_[base + s];
           if (!(z > d)) continue;
           d = z;
+          if constexpr (kCount) skin_[base + s] = skin;
           float* col = &colour_[(base + s) * 3];
           col[0] = l0 * a.r + l1 * b.r + l2 * c.r;
           col[1] = l0 * a.g + l1 * b.g + l2 * c.g;
@@ -152,7 +160,7 @@ class TileRaster {
     }
   }
 
-  void resolve(Image& image) const {
+  void resolve(Image& image, Coverage* coverage) const {
     const float w = 1.0f / float(n_);
     for (int py = t_.y0; py < t_.y1; ++py)
       for (int px = t_.x0; px < t_.x1; ++px) {
@@ -169,6 +177,13 @@ class TileRaster {
         }
         float* out = image.at(px, py);
         for (int k = 0; k < 4; ++k) out[k] = sum[k] * w;
+        if (coverage) {
+          unsigned skin = 0;
+          for (std::size_t s = 0; s < n_; ++s) skin += skin_[base + s];
+          const std::size_t i = coverage->index(px, py);
+          coverage->covered[i] = std::uint16_t(sum[3]);
+          coverage->skin[i] = std::uint16_t(skin);
+        }
       }
   }
 
@@ -178,14 +193,22 @@ class TileRaster {
   std::size_t n_;
   std::vector<float> depth_;
   std::vector<float> colour_;
+  std::vector<std::uint8_t> skin_;  ///< per sample, with count: 1 when its nearest is skin
 };
 
 }  // namespace
 
-void rasterize(const DrawList& list, const RasterOptions& o, Image& image) {
+void rasterize(const DrawList& list, const RasterOptions& o, Image& image, Coverage* coverage) {
   image.width = std::max(0, o.width);
   image.height = std::max(0, o.height);
-  image.rgba.assign(std::size_t(image.width) * std::size_t(image.height) * 4, 0.0f);
+  const std::size_t pixels = std::size_t(image.width) * std::size_t(image.height);
+  image.rgba.assign(pixels * 4, 0.0f);
+  if (coverage) {
+    coverage->width = image.width;
+    coverage->height = image.height;
+    coverage->covered.assign(pixels, 0);
+    coverage->skin.assign(pixels, 0);
+  }
   if (image.width == 0 || image.height == 0) return;
   const int ts = std::max(4, o.tile);
   const int tx = (image.width + ts - 1) / ts, ty = (image.height + ts - 1) / ts;
@@ -204,18 +227,26 @@ void rasterize(const DrawList& list, const RasterOptions& o, Image& image) {
   const Patterns patterns(std::clamp(o.samples, 1, 256));
   const auto& verts = list.vertices();
   const auto& idx = list.indices();
+  const auto& skin = list.skin();
   std::atomic<int> next{0};
+  auto draw = [&](TileRaster& r, int t, auto count) {
+    for (const std::uint32_t g : bins[std::size_t(t)]) {
+      const DrawList::Group& gr = groups[g];
+      for (std::uint32_t k = gr.first; k < gr.first + gr.count; ++k)
+        r.triangle<decltype(count)::value>(verts[idx[3 * k]], verts[idx[3 * k + 1]],
+                                           verts[idx[3 * k + 2]], count ? skin[k] : 0);
+    }
+  };
   auto work = [&] {
     for (int t; (t = next.fetch_add(1)) < tx * ty;) {
       const Tile tile{(t % tx) * ts, (t / tx) * ts, std::min(image.width, (t % tx + 1) * ts),
                       std::min(image.height, (t / tx + 1) * ts)};
-      TileRaster r(patterns, tile);
-      for (const std::uint32_t g : bins[std::size_t(t)]) {
-        const DrawList::Group& gr = groups[g];
-        for (std::uint32_t k = gr.first; k < gr.first + gr.count; ++k)
-          r.triangle(verts[idx[3 * k]], verts[idx[3 * k + 1]], verts[idx[3 * k + 2]]);
-      }
-      r.resolve(image);
+      TileRaster r(patterns, tile, coverage != nullptr);
+      if (coverage)
+        draw(r, t, std::true_type{});
+      else
+        draw(r, t, std::false_type{});
+      r.resolve(image, coverage);
     }
   };
   int threads = o.threads > 0 ? o.threads : int(std::thread::hardware_concurrency());

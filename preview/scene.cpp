@@ -721,7 +721,9 @@ void Scene::polygons(const std::vector<int>& nverts, const std::vector<int>& ver
           if (3 * idx + 2 < Cs->n) col = at3(Cs, idx);
         }
         glm::vec3 c = col;  // Surface "constant": Ci = Cs, unlit
-        if (a.surface != "constant") {
+        if (options_.skin_check) {
+          c = glm::vec3(0.0f, 0.0f, 1.0f);
+        } else if (a.surface != "constant") {
           shade_lights(pc[k], lights);
           c = shading::shade_skin(a.skin, col, nrm, -glm::normalize(pc[k]), lights.data(),
                                   lights.size(), ambient);
@@ -729,7 +731,8 @@ void Scene::polygons(const std::vector<int>& nverts, const std::vector<int>& ver
         const glm::vec3 r = camera_.to_raster(pc[k]);
         ids[k] = draw_.add_vertex({r.x, r.y, 1.0f / pc[k].z, c.r, c.g, c.b});
       }
-      for (std::size_t k = 1; k + 1 < n; ++k) draw_.add_triangle(ids[0], ids[k], ids[k + 1]);
+      for (std::size_t k = 1; k + 1 < n; ++k)
+        draw_.add_triangle(ids[0], ids[k], ids[k + 1], /*skin=*/true);
       draw_.end_group();
     }
     fv += n;
@@ -1112,7 +1115,22 @@ bool render_preview(const std::string& path, const PreviewOptions& options, Imag
                                            : 16;
   ro.threads = options.threads;
   stats.triangles = scene.draw().triangles();
-  rasterize(scene.draw(), ro, image);
+  if (!options.skin_check) {
+    rasterize(scene.draw(), ro, image);
+    return true;
+  }
+  Coverage coverage;
+  rasterize(scene.draw(), ro, image, &coverage);
+  double fractions = 0.0;  // summed in pixel order: the same for any thread count
+  for (std::size_t i = 0; i < coverage.covered.size(); ++i) {
+    const unsigned covered = coverage.covered[i], skin = coverage.skin[i];
+    if (covered == 0) continue;
+    ++stats.covered_pixels;
+    if (2 * skin > covered) ++stats.skin_pixels;
+    fractions += double(skin) / double(covered);
+  }
+  if (stats.covered_pixels > 0)
+    stats.skin_sample_fraction = fractions / double(stats.covered_pixels);
   return true;
 }
 

@@ -169,13 +169,14 @@ TEST(PreviewCamera, VisibleUnlessWhollyOutsideOnePlane) {
 // ---------------------------------------------------------------------------
 // Rasteriser
 
-void quad(DrawList& d, float x0, float y0, float x1, float y1, float z, float r, float g, float b) {
+void quad(DrawList& d, float x0, float y0, float x1, float y1, float z, float r, float g, float b,
+          bool skin = false) {
   const auto a = d.add_vertex({x0, y0, 1.0f / z, r, g, b});
   const auto bb = d.add_vertex({x1, y0, 1.0f / z, r, g, b});
   const auto c = d.add_vertex({x1, y1, 1.0f / z, r, g, b});
   const auto e = d.add_vertex({x0, y1, 1.0f / z, r, g, b});
-  d.add_triangle(a, bb, c);
-  d.add_triangle(a, c, e);
+  d.add_triangle(a, bb, c, skin);
+  d.add_triangle(a, c, e, skin);
   d.end_group();
 }
 
@@ -272,6 +273,76 @@ TEST(PreviewRaster, CoverageSumsToTheTriangleArea) {
     for (std::size_t i = 3; i < im.rgba.size(); i += 4) sum += im.rgba[i];
     EXPECT_NEAR(sum, area, 0.02 * area + 1.0) << "triangle " << k;
   }
+}
+
+TEST(PreviewRaster, SkinSamplesAreCountedPerPixel) {
+  // Skin over [0, 8) x [0, 4) at z = 2; in front of it, at z = 1, a feather
+  // over [0, 4.5) x [0, 2) and, over nothing, one over [8, 10) x [0, 2).
+  DrawList d;
+  quad(d, 0, 0, 8, 4, 2.0f, 0, 0, 1, /*skin=*/true);
+  quad(d, 0, 0, 4.5f, 2, 1.0f, 1, 1, 1);
+  quad(d, 8, 0, 10, 2, 1.0f, 1, 1, 1);
+  RasterOptions o;
+  o.width = 12;
+  o.height = 6;
+  o.samples = 16;
+  Image plain, counted;
+  Coverage c;
+  rasterize(d, o, plain);
+  rasterize(d, o, counted, &c);
+  EXPECT_EQ(plain.rgba, counted.rgba) << "counting does not change the image";
+  ASSERT_EQ(c.width, 12);
+  ASSERT_EQ(c.height, 6);
+  ASSERT_EQ(c.covered.size(), 72u);
+  for (int y = 0; y < 6; ++y)
+    for (int x = 0; x < 12; ++x) {
+      const std::size_t i = c.index(x, y);
+      const bool on_skin = x < 8 && y < 4, on_feather = (x < 5 || (x >= 8 && x < 10)) && y < 2;
+      EXPECT_EQ(c.covered[i], on_skin || on_feather ? 16 : 0) << x << ", " << y;
+      if (x == 4 && y < 2) {
+        // Half feather, half skin: every sample is one or the other.
+        EXPECT_GT(c.skin[i], 3) << x << ", " << y;
+        EXPECT_LT(c.skin[i], 13) << x << ", " << y;
+        EXPECT_NEAR(counted.at(x, y)[2], 1.0f, 1e-6f) << "blue either way";
+        EXPECT_NEAR(counted.at(x, y)[0], 1.0f - float(c.skin[i]) / 16.0f, 1e-6f);
+      } else {
+        EXPECT_EQ(c.skin[i], on_feather || !on_skin ? 0 : 16) << x << ", " << y;
+      }
+    }
+}
+
+TEST(PreviewRaster, SkinCountsAreTheSameForAnyThreadCountAndTileSize) {
+  DrawList d;
+  for (int i = 0; i < 300; ++i) {
+    const float x = float((i * 37) % 61), y = float((i * 53) % 47);
+    const auto a = d.add_vertex({x, y, 1.0f / (1 + float(i % 7)), 1, 0.5f, 0});
+    const auto b = d.add_vertex({x + 9.3f, y + 2.1f, 0.3f, 0, 1, 0.5f});
+    const auto c = d.add_vertex({x + 1.7f, y + 11.9f, 0.6f, 0.5f, 0, 1});
+    d.add_triangle(a, b, c, i % 3 == 0);
+    d.end_group();
+  }
+  RasterOptions o;
+  o.width = 64;
+  o.height = 48;
+  Image image;
+  Coverage one, many, small;
+  rasterize(d, o, image, &one);
+  o.threads = 3;
+  rasterize(d, o, image, &many);
+  o.tile = 8;
+  rasterize(d, o, image, &small);
+  EXPECT_EQ(one.covered, many.covered);
+  EXPECT_EQ(one.skin, many.skin);
+  EXPECT_EQ(one.covered, small.covered);
+  EXPECT_EQ(one.skin, small.skin);
+  std::size_t covered = 0, skin = 0;
+  for (std::size_t i = 0; i < one.covered.size(); ++i) {
+    EXPECT_LE(one.skin[i], one.covered[i]);
+    covered += one.covered[i];
+    skin += one.skin[i];
+  }
+  EXPECT_GT(skin, 0u);
+  EXPECT_LT(skin, covered);
 }
 
 // ---------------------------------------------------------------------------
@@ -530,6 +601,88 @@ TEST(PreviewRib, ConstantSurfaceIsItsColourUnlit) {
   EXPECT_FLOAT_EQ(c[3], 1.0f);
   EXPECT_FLOAT_EQ(constant.at(24, 16)[0], 0.2f) << "the same at every vertex: not shaded";
   EXPECT_GT(std::fabs(matte.at(32, 24)[0] - 0.2f), 0.02f) << "matte is lit, constant is not";
+  EXPECT_EQ(st.covered_pixels, 0u) << "counted only by the skin check";
+}
+
+/// A skin square, [-16, 16] x [-8, 8] at z = 5 (raster columns 16 .. 48,
+/// rows 16 .. 32), half covered by a feather in front of it: a ribbon 16
+/// wide facing the camera over x in [-16, 0], from y = -12 to 12 (rows 12
+/// .. 36), four rows beyond the square above and below.
+const std::string kHalfCovered = std::string(kUnitHeader) +
+                                 "Surface \"matte\"\n"
+                                 "Polygon \"P\" [-16 -8 5  16 -8 5  16 8 5  -16 8 5]\n"
+                                 "Curves \"linear\" [2] \"nonperiodic\" \"P\" [-8 -12 4  -8 12 4] "
+                                 "\"constantwidth\" [16] \"N\" [0 0 -1  0 0 -1]\n"
+                                 "WorldEnd\n";
+
+TEST(PreviewRib, SkinCheckCountsThePixelsWhereSkinShows) {
+  const std::string dir = temp_dir("skin_check");
+  write(dir + "/frame.rib", kHalfCovered);
+  PreviewOptions o;
+  o.procedural_path = dso_folder();
+  o.samples = 16;
+  o.skin_check = true;
+  Image im;
+  PreviewStats st;
+  std::string error;
+  ASSERT_TRUE(render_preview(dir + "/frame.rib", o, im, st, error)) << error;
+  EXPECT_TRUE(st.warnings.empty()) << st.warnings.at(0);
+  // Worked out by hand: the square is 32 x 16 = 512 pixels, the feather 16
+  // x 24 = 384, of which 256 lie over the square; every pixel is wholly
+  // one or the other. The creature: 512 + 128 = 640 pixels; skin shows in
+  // the square's right half, 16 x 16 = 256, each with all its samples skin.
+  EXPECT_EQ(st.covered_pixels, 640u);
+  EXPECT_EQ(st.skin_pixels, 256u);
+  EXPECT_DOUBLE_EQ(st.skin_sample_fraction, 256.0 / 640.0);
+  // The skin is pure blue, unlit; the feather is shaded as before.
+  const float* skin = im.at(40, 24);
+  EXPECT_EQ(skin[0], 0.0f);
+  EXPECT_EQ(skin[1], 0.0f);
+  EXPECT_FLOAT_EQ(skin[2], 1.0f);
+  EXPECT_FLOAT_EQ(skin[3], 1.0f);
+  Image plain;
+  PreviewStats plain_stats;
+  o.skin_check = false;
+  ASSERT_TRUE(render_preview(dir + "/frame.rib", o, plain, plain_stats, error)) << error;
+  EXPECT_EQ(plain_stats.covered_pixels, 0u);
+  EXPECT_EQ(plain_stats.skin_pixels, 0u);
+  EXPECT_EQ(plain_stats.skin_sample_fraction, 0.0);
+  EXPECT_NE(plain.at(40, 24)[0], 0.0f) << "without the check the skin is shaded";
+  for (int y = 12; y < 36; ++y)
+    for (int x = 16; x < 32; ++x)
+      for (int k = 0; k < 4; ++k)
+        ASSERT_EQ(im.at(x, y)[k], plain.at(x, y)[k]) << "the feather at " << x << ", " << y;
+
+  // The same counts for any thread count.
+  o.skin_check = true;
+  o.threads = 3;
+  PreviewStats threaded;
+  Image im3;
+  ASSERT_TRUE(render_preview(dir + "/frame.rib", o, im3, threaded, error)) << error;
+  EXPECT_EQ(threaded.covered_pixels, st.covered_pixels);
+  EXPECT_EQ(threaded.skin_pixels, st.skin_pixels);
+  EXPECT_EQ(threaded.skin_sample_fraction, st.skin_sample_fraction);
+  EXPECT_EQ(im3.rgba, im.rgba);
+}
+
+TEST(PreviewRib, SkinCheckOfASquareHalfCovered) {
+  // The feather ends at the square's edges (y from -8 to 8): half of the
+  // creature's samples are skin, and half of its pixels show it.
+  const std::string dir = temp_dir("skin_half");
+  std::string rib = kHalfCovered;
+  rib.replace(rib.find("[-8 -12 4  -8 12 4]"), 19, "[-8 -8 4  -8 8 4]");
+  write(dir + "/frame.rib", rib);
+  PreviewOptions o;
+  o.procedural_path = dso_folder();
+  o.samples = 8;
+  o.skin_check = true;
+  Image im;
+  PreviewStats st;
+  std::string error;
+  ASSERT_TRUE(render_preview(dir + "/frame.rib", o, im, st, error)) << error;
+  EXPECT_EQ(st.covered_pixels, 512u);
+  EXPECT_EQ(st.skin_pixels, 256u);
+  EXPECT_DOUBLE_EQ(st.skin_sample_fraction, 0.5);
 }
 
 TEST(PreviewRib, ErrorsNameTheFileAndLine) {

@@ -11,7 +11,8 @@
 // N when given, the camera otherwise), shaded with feathers::shading at their
 // tessellation vertices (with Surface "feather"'s texture, when it is an
 // OpenEXR image, looked up at the curves' s and t); polygons, meshes and
-// spheres are shaded as skin (Surface "constant": Cs, unlit).
+// spheres are shaded as skin (Surface "constant": Cs, unlit). The skin check
+// draws the skin pure blue and counts the pixels where it shows.
 // docs/preview.md lists every request and what the preview makes of it.
 #pragma once
 
@@ -36,6 +37,10 @@ struct PreviewOptions {
   int width = 0, height = 0;    ///< 0: the RIB's Format
   int samples = 0;              ///< per pixel; 0: the RIB's PixelSamples x * y (16 without)
   int threads = 1;              ///< rasterising threads; 0: all cores
+  /// Draws every primitive but curves (the skin) constant pure blue (0 0 1),
+  /// unlit, and counts where it shows: PreviewStats' skin_pixels,
+  /// covered_pixels and skin_sample_fraction.
+  bool skin_check = false;
 };
 
 struct PreviewStats {
@@ -47,6 +52,12 @@ struct PreviewStats {
   std::size_t procedurals_failed = 0;  ///< DSO not found, or payload refused
   std::size_t curves = 0;              ///< curves rasterised
   std::size_t triangles = 0;
+  // With skin_check (0 without). A pixel belongs to the creature when a
+  // sample of it is covered; it shows skin when more than half of its
+  // covered samples have skin nearest.
+  std::size_t covered_pixels = 0;     ///< the creature's pixels
+  std::size_t skin_pixels = 0;        ///< of those, the pixels that show skin
+  double skin_sample_fraction = 0.0;  ///< mean over the creature's pixels of skin / covered samples
   std::vector<std::string> opened;    ///< archive paths, in the order opened
   std::vector<std::string> warnings;  ///< "file:line: what", in order
 };

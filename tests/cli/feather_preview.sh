@@ -10,8 +10,8 @@ src="$2"
 
 "$bin" --help >"$tmp/help" 2>&1; rc=$?
 check "--help exits 0" "[ $rc = 0 ]"
-check "--help documents --png, --resolution and --samples" \
-  "grep -q -- --png '$tmp/help' && grep -q -- --resolution '$tmp/help' && grep -q -- --samples '$tmp/help'"
+check "--help documents --png, --resolution, --samples and --skin-check" \
+  "grep -q -- --png '$tmp/help' && grep -q -- --resolution '$tmp/help' && grep -q -- --samples '$tmp/help' && grep -q -- --skin-check '$tmp/help'"
 
 "$bin" --version >"$tmp/version" 2>&1; rc=$?
 check "--version exits 0 and names the tool" "[ $rc = 0 ] && grep -q 'feather-preview [0-9]' '$tmp/version'"
@@ -26,6 +26,17 @@ check "no temporary file is left behind" "[ -z \"\$(ls '$tmp' | grep tmp)\" ]"
 
 "$bin" "$src/examples/scene.rib" -o "$tmp/again.exr" --resolution 96x72 --samples 4 --threads 2 -q 2>/dev/null
 check "the image is the same for any thread count" "cmp -s '$tmp/scene.exr' '$tmp/again.exr'"
+
+"$bin" "$src/examples/scene.rib" -o "$tmp/skin.exr" --resolution 96x72 --samples 4 --skin-check \
+  >"$tmp/out" 2>"$tmp/err"; rc=$?
+check "--skin-check exits 0 and writes the image" "[ $rc = 0 ] && [ -s '$tmp/skin.exr' ]"
+check "--skin-check prints its line on stdout, the summary staying on stderr" \
+  "grep -q 'procedurals subdivided' '$tmp/err' && [ \$(wc -l <'$tmp/out') = 1 ] && grep -Eq '^skin check: bare skin shows in [0-9]+\\.[0-9]% of the creature.s pixels \\([0-9]+ of [1-9][0-9]*; a pixel shows skin when more than half of its covered samples hit skin\\); on average [0-9]+\\.[0-9]% of a creature pixel.s covered samples hit skin$' '$tmp/out'"
+"$bin" "$src/examples/scene.rib" -o "$tmp/skin2.exr" --resolution 96x72 --samples 4 --skin-check -q \
+  >"$tmp/out2" 2>"$tmp/err"; rc=$?
+check "--skin-check prints its line with -q too, and no summary" \
+  "[ $rc = 0 ] && cmp -s '$tmp/out' '$tmp/out2' && [ ! -s '$tmp/err' ]"
+check "--skin-check draws the skin blue: another image" "! cmp -s '$tmp/scene.exr' '$tmp/skin.exr'"
 
 "$bin" "$tmp/missing.rib" -o "$tmp/out1.exr" >"$tmp/err" 2>&1; rc=$?
 check "a missing input fails and names it" "[ $rc != 0 ] && grep -q 'missing.rib: cannot read' '$tmp/err' && [ ! -e '$tmp/out1.exr' ]"
