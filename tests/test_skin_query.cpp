@@ -10,6 +10,8 @@
 #include <glm/geometric.hpp>
 
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <stdexcept>
 #include <thread>
@@ -383,6 +385,59 @@ TEST(SkinQuery, HundredThousandTriangles) {
   }
   // A few against brute force.
   expect_matches_brute_force(m, q, sample_points(rng, 1.0f, 30));
+}
+
+// FNV-1a over the bits of a mesh's answers (closest with and without a hint,
+// inside-ness, signed distance) at sample points: the answers of a skin of
+// one shell, recorded before skins of several shells were told apart.
+std::uint64_t answers_hash(const Mesh& m, float size, unsigned seed) {
+  const SkinQuery q = make_query(m);
+  std::uint64_t h = 14695981039346656037ull;
+  auto add = [&h](const void* data, std::size_t n) {
+    const auto* b = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
+  };
+  std::mt19937 rng(seed);
+  int hint = -1;
+  for (const glm::vec3& p : sample_points(rng, size, 1500)) {
+    for (const int with_hint : {0, 1}) {
+      bool in = false;
+      const ClosestHit c = q.closest(p, in, with_hint ? hint : -1);
+      add(&c.point, sizeof c.point);
+      add(&c.normal, sizeof c.normal);
+      add(&c.barycentric, sizeof c.barycentric);
+      add(&c.triangle, sizeof c.triangle);
+      add(&c.distance, sizeof c.distance);
+      add(&in, sizeof in);
+      if (with_hint) hint = c.triangle;
+    }
+    const ClosestHit plain = q.closest(p);
+    add(&plain.point, sizeof plain.point);
+    add(&plain.triangle, sizeof plain.triangle);
+    const bool in = q.inside(p);
+    const float sd = q.signed_distance(p);
+    add(&in, sizeof in);
+    add(&sd, sizeof sd);
+  }
+  return h;
+}
+
+TEST(SkinQuery, OneShellAnswersAsRecorded) {
+  Mesh open = uv_sphere(1.0f, 16, 8);
+  open.triangles.resize(open.triangles.size() - 16);  // no south cap
+  const std::vector<glm::ivec3> voxels = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  Mesh concave = feathers::test::voxel_mesh(voxels);
+  for (glm::vec3& p : concave.points) p -= glm::vec3(1.0f);
+  const std::uint64_t hashes[4] = {answers_hash(uv_sphere(1.0f, 24, 12), 1.0f, 41),
+                                   answers_hash(grid_cube(1.0f, 4), 1.2f, 43),
+                                   answers_hash(concave, 1.5f, 47), answers_hash(open, 1.0f, 53)};
+  const std::uint64_t recorded[4] = {0xae615166d897d293ull, 0xf4511a19dca9da9aull,
+                                     0x434102b7aa7fb387ull, 0xa0969b6ef9d802f4ull};
+  for (int i = 0; i < 4; ++i) {
+    char text[32];
+    std::snprintf(text, sizeof text, "0x%016llx", static_cast<unsigned long long>(hashes[i]));
+    EXPECT_EQ(hashes[i], recorded[i]) << "mesh " << i << ": " << text;
+  }
 }
 
 TEST(SkinQuery, RefusesBadInput) {
