@@ -117,8 +117,6 @@ glm::dvec3 unit_or_zero(const glm::dvec3& v) {
 
 struct SkinQuery::Impl {
   Build build = Build::kRefittable;
-  RTCScene scene = nullptr;
-  RTCGeometry geometry = nullptr;
 
   std::size_t vertex_count = 0;
   std::vector<glm::vec3> points;  // vertex_count + 1: Embree reads 16 bytes per vertex
@@ -131,6 +129,26 @@ struct SkinQuery::Impl {
   std::vector<unsigned char> edge_manifold;        // two faces, opposite orientations
   std::vector<unsigned char> vertex_manifold;      // every edge at the vertex manifold
   bool closed = true;
+
+  // The shells: the pieces of the mesh whose triangles are connected through
+  // shared vertices, numbered in the order of their lowest triangles, each
+  // with its own BVH. A skin of one shell keeps no more than this: its
+  // geometry reads `indices` and its triangles are numbered as the mesh's.
+  // A skin of several has its triangles in shell order (`order`, each
+  // shell's run from begin to end), their indices in that order, which the
+  // shells' geometries read, and the shell of every triangle and vertex.
+  struct Shell {
+    RTCScene scene = nullptr;
+    RTCGeometry geometry = nullptr;
+    int begin = 0, end = 0;  // its run of `order`
+    bool closed = true;      // every edge of it manifold
+    // The bounds of its vertices, per frame (several shells only).
+    glm::vec3 lo{0.0f}, hi{0.0f};
+  };
+  std::vector<Shell> shells;
+  std::vector<int> order;               // several shells only
+  std::vector<unsigned> shell_indices;  // 3 per triangle, in shell order
+  std::vector<int> triangle_shell, vertex_shell;  // -1: a vertex of no triangle
 
   // Angle-weighted pseudonormals, per frame.
   std::vector<glm::dvec3> face_normal, edge_normal, vertex_normal;
@@ -148,8 +166,10 @@ struct SkinQuery::Impl {
   double scale = 1.0;  // largest coordinate magnitude, for the traversal slack
 
   ~Impl() {
-    if (scene) rtcReleaseScene(scene);
-    if (geometry) rtcReleaseGeometry(geometry);
+    for (Shell& s : shells) {
+      if (s.scene) rtcReleaseScene(s.scene);
+      if (s.geometry) rtcReleaseGeometry(s.geometry);
+    }
   }
 
   glm::dvec3 vertex(int t, int k) const {
@@ -157,6 +177,9 @@ struct SkinQuery::Impl {
   }
 
   void build_topology(const Mesh& mesh);
+  void build_shells();
+  void bound_shells();
+  int shell_of(int t) const { return shells.size() > 1 ? triangle_shell[std::size_t(t)] : 0; }
   void set_frame(const std::vector<glm::vec3>& pts, const std::vector<glm::vec3>& vn);
   void build_bvh();
   void pseudonormals();
@@ -182,9 +205,27 @@ struct SkinQuery::Impl {
     const float out = std::max({dot(slab.edge[0]), dot(slab.edge[1]), dot(slab.edge[2]), 0.0f});
     return h2 + out * out > reach2;
   }
+  /// One query point's search: the best so far and what culls the rest.
+  struct QueryState {
+    const Impl* impl;
+    glm::dvec3 p;
+    double slack;
+    Result* result;
+    float margin;     // farther()'s, for this point
+    float reach2;     // farther()'s, for the best so far
+    const int* map;   // the mesh's triangle of each of the shell's (null: the same)
+    RTCPointQuery q;  // radius: search_radius() of the best so far
+  };
+  QueryState start(const glm::vec3& p, Result& r) const;
+  void consider(QueryState& s, int t) const;
+  void search(QueryState& s, int shell) const;
+  static bool visit(RTCPointQueryFunctionArguments* args);
   Result query(const glm::vec3& p, int hint = -1) const;
   ClosestHit hit(const glm::vec3& p, const Result& r) const;
   bool is_inside(const glm::vec3& p, const Result& r, const ClosestHit& h) const;
+  /// closest() with is_inside: p's nearest point, or that of the closed
+  /// shells holding p when its nearest shell does not.
+  ClosestHit answer(const glm::vec3& p, bool& in, int hint) const;
 };
 
 void SkinQuery::Impl::build_topology(const Mesh& mesh) {
@@ -245,6 +286,75 @@ void SkinQuery::Impl::build_topology(const Mesh& mesh) {
   }
 }
 
+void SkinQuery::Impl::build_shells() {
+  // Union-find over the vertices, joined by the triangles (by the lower
+  // root, with paths halved): the shells do not depend on the order of the
+  // joins, and are numbered by their lowest triangles.
+  std::vector<unsigned> parent(vertex_count);
+  for (std::size_t v = 0; v < vertex_count; ++v) parent[v] = unsigned(v);
+  auto find = [&parent](unsigned v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  const std::size_t nt = triangle_edges.size();
+  for (std::size_t t = 0; t < nt; ++t)
+    for (int k = 1; k < 3; ++k) {
+      const unsigned a = find(indices[3 * t]), b = find(indices[3 * t + std::size_t(k)]);
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    }
+  std::vector<int> label(vertex_count, -1);  // of each root
+  std::vector<int> of(nt);
+  int count = 0;
+  for (std::size_t t = 0; t < nt; ++t) {
+    int& l = label[find(indices[3 * t])];
+    if (l < 0) l = count++;
+    of[t] = l;
+  }
+  shells.assign(std::size_t(count), Shell{});
+  for (std::size_t t = 0; t < nt; ++t)
+    for (int k = 0; k < 3; ++k)
+      if (!edge_manifold[std::size_t(triangle_edges[t][std::size_t(k)])])
+        shells[std::size_t(of[t])].closed = false;
+  if (count == 1) {
+    shells[0].end = int(nt);
+    return;
+  }
+  // Each shell's triangles in a run, in their order in the mesh.
+  for (std::size_t t = 0; t < nt; ++t) ++shells[std::size_t(of[t])].end;
+  int at = 0;
+  for (Shell& sh : shells) {
+    sh.begin = at;
+    at += sh.end;
+    sh.end = sh.begin;
+  }
+  order.resize(nt);
+  shell_indices.resize(3 * nt);
+  for (std::size_t t = 0; t < nt; ++t) {
+    const int i = shells[std::size_t(of[t])].end++;
+    order[std::size_t(i)] = int(t);
+    for (int k = 0; k < 3; ++k)
+      shell_indices[3 * std::size_t(i) + std::size_t(k)] = indices[3 * t + std::size_t(k)];
+  }
+  vertex_shell.assign(vertex_count, -1);
+  for (std::size_t i = 0; i < indices.size(); ++i) vertex_shell[indices[i]] = of[i / 3];
+  triangle_shell = std::move(of);
+}
+
+void SkinQuery::Impl::bound_shells() {
+  if (shells.size() < 2) return;
+  for (Shell& sh : shells) {
+    sh.lo = glm::vec3(std::numeric_limits<float>::infinity());
+    sh.hi = -sh.lo;
+  }
+  for (std::size_t v = 0; v < vertex_count; ++v) {
+    const int s = vertex_shell[v];
+    if (s < 0) continue;
+    Shell& sh = shells[std::size_t(s)];
+    sh.lo = glm::min(sh.lo, points[v]);
+    sh.hi = glm::max(sh.hi, points[v]);
+  }
+}
+
 void SkinQuery::Impl::set_frame(const std::vector<glm::vec3>& pts, const std::vector<glm::vec3>& vn) {
   if (pts.size() != vertex_count || vn.size() != vertex_count)
     throw std::invalid_argument("SkinQuery: " + std::to_string(pts.size()) + " points and " +
@@ -264,6 +374,7 @@ void SkinQuery::Impl::set_frame(const std::vector<glm::vec3>& pts, const std::ve
   std::copy(pts.begin(), pts.end(), points.begin());
   normals = vn;
   pseudonormals();
+  bound_shells();
 }
 
 void SkinQuery::Impl::pseudonormals() {
@@ -304,34 +415,40 @@ void SkinQuery::Impl::pseudonormals() {
 void SkinQuery::Impl::build_bvh() {
   RTCDevice device = embree::device();
   embree::clear_error();
-  if (!scene) {
-    scene = rtcNewScene(device);
-    check(device, "rtcNewScene");
-    geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    check(device, "rtcNewGeometry");
-    if (build == Build::kRefittable) {
-      rtcSetSceneFlags(scene, RTC_SCENE_FLAG_DYNAMIC);
-      rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_LOW);
-      rtcSetGeometryBuildQuality(geometry, RTC_BUILD_QUALITY_REFIT);
+  for (Shell& sh : shells) {
+    if (!sh.scene) {
+      sh.scene = rtcNewScene(device);
+      check(device, "rtcNewScene");
+      sh.geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+      check(device, "rtcNewGeometry");
+      if (build == Build::kRefittable) {
+        rtcSetSceneFlags(sh.scene, RTC_SCENE_FLAG_DYNAMIC);
+        rtcSetSceneBuildQuality(sh.scene, RTC_BUILD_QUALITY_LOW);
+        rtcSetGeometryBuildQuality(sh.geometry, RTC_BUILD_QUALITY_REFIT);
+      } else {
+        rtcSetSceneBuildQuality(sh.scene, RTC_BUILD_QUALITY_MEDIUM);
+        rtcSetGeometryBuildQuality(sh.geometry, RTC_BUILD_QUALITY_MEDIUM);
+      }
+      // Every shell's geometry reads all the vertices (only its own
+      // triangles' count) and its run of the indices.
+      const unsigned* tris = shells.size() > 1 ? shell_indices.data() + 3 * std::size_t(sh.begin)
+                                               : indices.data();
+      rtcSetSharedGeometryBuffer(sh.geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                 points.data(), 0, sizeof(glm::vec3), vertex_count);
+      rtcSetSharedGeometryBuffer(sh.geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, tris, 0,
+                                 3 * sizeof(unsigned), std::size_t(sh.end - sh.begin));
+      check(device, "rtcSetSharedGeometryBuffer");
+      rtcCommitGeometry(sh.geometry);
+      rtcAttachGeometryByID(sh.scene, sh.geometry, 0);
+      check(device, "rtcAttachGeometry");
     } else {
-      rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_MEDIUM);
-      rtcSetGeometryBuildQuality(geometry, RTC_BUILD_QUALITY_MEDIUM);
+      rtcUpdateGeometryBuffer(sh.geometry, RTC_BUFFER_TYPE_VERTEX, 0);
+      rtcCommitGeometry(sh.geometry);
+      check(device, "rtcUpdateGeometryBuffer");
     }
-    rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                               points.data(), 0, sizeof(glm::vec3), vertex_count);
-    rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                               indices.data(), 0, 3 * sizeof(unsigned), indices.size() / 3);
-    check(device, "rtcSetSharedGeometryBuffer");
-    rtcCommitGeometry(geometry);
-    rtcAttachGeometryByID(scene, geometry, 0);
-    check(device, "rtcAttachGeometry");
-  } else {
-    rtcUpdateGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0);
-    rtcCommitGeometry(geometry);
-    check(device, "rtcUpdateGeometryBuffer");
+    rtcCommitScene(sh.scene);
+    check(device, "rtcCommitScene");
   }
-  rtcCommitScene(scene);
-  check(device, "rtcCommitScene");
 }
 
 namespace {
@@ -380,72 +497,120 @@ int SkinQuery::Impl::walk_toward(const glm::vec3& p, int t) const {
   return t;
 }
 
-SkinQuery::Impl::Result SkinQuery::Impl::query(const glm::vec3& p, int hint) const {
+SkinQuery::Impl::QueryState SkinQuery::Impl::start(const glm::vec3& p, Result& r) const {
   if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
     throw std::invalid_argument("SkinQuery: a non-finite query point");
-  struct QueryState {
-    const Impl* impl;
-    glm::dvec3 p;
-    double slack;
-    Result* result;
-    float margin;  // farther()'s, for this point
-    float reach2;  // farther()'s, for the best so far
-  };
-  Result r;
-  QueryState state{this, glm::dvec3(p), 0.0, &r, 0.0f, std::numeric_limits<float>::infinity()};
+  QueryState state{this, glm::dvec3(p), 0.0, &r, 0.0f, std::numeric_limits<float>::infinity(),
+                   nullptr, RTCPointQuery{}};
   // The BVH culls nodes in single precision: the radius keeps a slack of a
   // few ulps of the coordinates (and a relative 1e-6) so that the triangle
   // with the smallest (distance, index) is never culled, whatever the BVH.
   const double pm = std::max({std::fabs(state.p.x), std::fabs(state.p.y), std::fabs(state.p.z)});
   state.slack = 1e-6 * std::max(scale, pm);
+  state.q.x = p.x;
+  state.q.y = p.y;
+  state.q.z = p.z;
+  state.q.time = 0.0f;
+  state.q.radius = std::numeric_limits<float>::infinity();
+  state.margin = margin(&state.q, state.slack);
+  if (r.triangle >= 0) {
+    state.q.radius = search_radius(r.d2, state.slack);
+    state.reach2 = reach2(r.d2, state.margin);
+  }
+  return state;
+}
 
-  RTCPointQuery q;
-  q.x = p.x;
-  q.y = p.y;
-  q.z = p.z;
-  q.time = 0.0f;
-  q.radius = std::numeric_limits<float>::infinity();
-  state.margin = margin(&q, state.slack);
+/// Triangle t as the best so far when it is nearer (or as near and lower).
+void SkinQuery::Impl::consider(QueryState& s, int t) const {
+  Result& r = *s.result;
+  const TriangleClosest c = closest_on_triangle(s.p, vertex(t, 0), vertex(t, 1), vertex(t, 2));
+  const glm::dvec3 d = s.p - c.point;
+  const double d2 = glm::dot(d, d);
+  if (r.triangle >= 0 && !(d2 < r.d2 || (d2 == r.d2 && t < r.triangle))) return;
+  r.c = c;
+  r.d2 = d2;
+  r.triangle = t;
+  s.q.radius = search_radius(r.d2, s.slack);
+  s.reach2 = reach2(r.d2, s.margin);
+}
+
+bool SkinQuery::Impl::visit(RTCPointQueryFunctionArguments* args) {
+  auto* s = static_cast<QueryState*>(args->userPtr);
+  Result* res = s->result;
+  const Impl& m = *s->impl;
+  const int t = s->map ? s->map[args->primID] : int(args->primID);
+  // Farther than the best so far by the triangle's slab (with room for
+  // this test's rounding): passed over without its exact closest point.
+  // Before any best, reach2 is infinite and nothing is passed over.
+  if (m.farther(m.slabs[std::size_t(t)], args->query, s->reach2)) return false;
+  const TriangleClosest c = closest_on_triangle(s->p, m.vertex(t, 0), m.vertex(t, 1), m.vertex(t, 2));
+  const glm::dvec3 d = s->p - c.point;
+  const double d2 = glm::dot(d, d);
+  if (d2 < res->d2 || (d2 == res->d2 && t < res->triangle)) {
+    res->c = c;
+    res->d2 = d2;
+    res->triangle = t;
+    s->reach2 = reach2(d2, s->margin);
+    const float rf = search_radius(d2, s->slack);
+    if (rf < args->query->radius) {
+      args->query->radius = rf;
+      return true;
+    }
+  }
+  return false;
+}
+
+/// The best of shell `shell`'s triangles and the best so far.
+void SkinQuery::Impl::search(QueryState& s, int shell) const {
+  const Shell& sh = shells[std::size_t(shell)];
+  s.map = shells.size() > 1 ? order.data() + sh.begin : nullptr;
+  RTCPointQueryContext context;
+  rtcInitPointQueryContext(&context);
+  rtcPointQuery(sh.scene, &s.q, &context, visit, &s);
+  if (s.result->triangle >= 0) s.q.radius = search_radius(s.result->d2, s.slack);
+}
+
+SkinQuery::Impl::Result SkinQuery::Impl::query(const glm::vec3& p, int hint) const {
+  Result r;
+  QueryState state = start(p, r);
   // A hint starts the search at its triangle's distance (with the same
   // slack), so that only the triangles at most that far are looked at: the
   // answer is the same, the (distance, index) least of them all.
-  if (hint >= 0 && std::size_t(hint) < indices.size() / 3) {
-    hint = walk_toward(p, hint);
-    r.c = closest_on_triangle(state.p, vertex(hint, 0), vertex(hint, 1), vertex(hint, 2));
-    const glm::dvec3 d = state.p - r.c.point;
-    r.d2 = glm::dot(d, d);
-    r.triangle = hint;
-    q.radius = search_radius(r.d2, state.slack);
-    state.reach2 = reach2(r.d2, state.margin);
+  const bool hinted = hint >= 0 && std::size_t(hint) < indices.size() / 3;
+  if (hinted) consider(state, walk_toward(p, hint));
+  if (shells.size() == 1) {
+    search(state, 0);
+    return r;
   }
-  RTCPointQueryContext context;
-  rtcInitPointQueryContext(&context);
-  auto callback = [](RTCPointQueryFunctionArguments* args) -> bool {
-    auto* s = static_cast<QueryState*>(args->userPtr);
-    Result* res = s->result;
-    const Impl& m = *s->impl;
-    const int t = int(args->primID);
-    // Farther than the best so far by the triangle's slab (with room for
-    // this test's rounding): passed over without its exact closest point.
-    // Before any best, reach2 is infinite and nothing is passed over.
-    if (m.farther(m.slabs[std::size_t(t)], args->query, s->reach2)) return false;
-    const TriangleClosest c = closest_on_triangle(s->p, m.vertex(t, 0), m.vertex(t, 1), m.vertex(t, 2));
-    const glm::dvec3 d = s->p - c.point;
-    const double d2 = glm::dot(d, d);
-    if (d2 < res->d2 || (d2 == res->d2 && t < res->triangle)) {
-      res->c = c;
-      res->d2 = d2;
-      res->triangle = t;
-      s->reach2 = reach2(d2, s->margin);
-      const float rf = search_radius(d2, s->slack);
-      if (rf < args->query->radius) {
-        args->query->radius = rf;
-        return true;
-      }
-    }
-    return false;
+  // The hint's shell first, then the others by the distance of their
+  // bounds, while that is within the search radius (no triangle of a shell
+  // is nearer than its bounds).
+  struct Near {
+    double d2;
+    int shell;
   };
-  rtcPointQuery(scene, &q, &context, callback, &state);
+  std::array<Near, 16> few;
+  std::vector<Near> many;
+  Near* near = few.data();
+  if (shells.size() > few.size()) many.resize(shells.size()), near = many.data();
+  const int first = hinted ? shell_of(r.triangle) : -1;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < shells.size(); ++i) {
+    if (int(i) == first) continue;
+    const Shell& sh = shells[i];
+    const glm::dvec3 lo(sh.lo), hi(sh.hi);
+    const glm::dvec3 out = glm::max(glm::max(lo - state.p, state.p - hi), glm::dvec3(0.0));
+    near[n++] = {glm::dot(out, out), int(i)};
+  }
+  std::sort(near, near + n, [](const Near& a, const Near& b) {
+    return a.d2 < b.d2 || (a.d2 == b.d2 && a.shell < b.shell);
+  });
+  if (first >= 0) search(state, first);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double radius = double(state.q.radius);
+    if (near[i].d2 > radius * radius) break;
+    search(state, near[i].shell);
+  }
   return r;
 }
 
@@ -486,6 +651,34 @@ bool SkinQuery::Impl::is_inside(const glm::vec3& p, const Result& r, const Close
   return glm::dot(glm::dvec3(p) - r.c.point, n) < 0.0;
 }
 
+ClosestHit SkinQuery::Impl::answer(const glm::vec3& p, bool& in, int hint) const {
+  const Result r = query(p, hint);
+  ClosestHit h = hit(p, r);
+  in = is_inside(p, r, h);
+  if (in || shells.size() == 1) return h;
+  // Outside the nearest shell, p may still be inside another closed one
+  // (whose bounds then hold it): inside the nearest of those, by its own
+  // closest point. Each is searched within the nearest of them so far; one
+  // with nothing as near could only hold p farther from its surface.
+  const int nearest = shell_of(r.triangle);
+  const bool hinted = hint >= 0 && std::size_t(hint) < indices.size() / 3;
+  Result best;
+  for (std::size_t i = 0; i < shells.size(); ++i) {
+    const Shell& sh = shells[i];
+    if (int(i) == nearest || !sh.closed || p.x < sh.lo.x || p.y < sh.lo.y || p.z < sh.lo.z ||
+        p.x > sh.hi.x || p.y > sh.hi.y || p.z > sh.hi.z)
+      continue;
+    Result mine = best;
+    QueryState state = start(p, mine);
+    if (hinted && shell_of(hint) == int(i)) consider(state, walk_toward(p, hint));
+    search(state, int(i));
+    if (mine.triangle < 0 || shell_of(mine.triangle) != int(i)) continue;
+    const ClosestHit g = hit(p, mine);
+    if (is_inside(p, mine, g)) best = mine, h = g, in = true;
+  }
+  return h;
+}
+
 // ------------------------------------------------------------ SkinQuery ---
 
 SkinQuery::SkinQuery(const Mesh& mesh, const std::vector<glm::vec3>& points,
@@ -493,6 +686,7 @@ SkinQuery::SkinQuery(const Mesh& mesh, const std::vector<glm::vec3>& points,
     : impl_(std::make_unique<Impl>()) {
   impl_->build = build;
   impl_->build_topology(mesh);
+  impl_->build_shells();
   impl_->set_frame(points, vertex_normals);
   impl_->build_bvh();
 }
@@ -510,10 +704,7 @@ void SkinQuery::refit(const std::vector<glm::vec3>& points,
 ClosestHit SkinQuery::closest(const glm::vec3& p) const { return impl_->hit(p, impl_->query(p)); }
 
 ClosestHit SkinQuery::closest(const glm::vec3& p, bool& is_inside, int hint) const {
-  const Impl::Result r = impl_->query(p, hint);
-  const ClosestHit h = impl_->hit(p, r);
-  is_inside = impl_->is_inside(p, r, h);
-  return h;
+  return impl_->answer(p, is_inside, hint);
 }
 
 bool SkinQuery::inside(const glm::vec3& p) const {
@@ -531,6 +722,20 @@ float SkinQuery::signed_distance(const glm::vec3& p) const {
 bool SkinQuery::closed() const { return impl_->closed; }
 
 std::size_t SkinQuery::triangle_count() const { return impl_->triangle_edges.size(); }
+
+std::size_t SkinQuery::shell_count() const { return impl_->shells.size(); }
+
+int SkinQuery::shell(int triangle) const {
+  if (triangle < 0 || std::size_t(triangle) >= triangle_count()) return -1;
+  return impl_->shell_of(triangle);
+}
+
+bool SkinQuery::shell_closed(int shell) const {
+  if (shell < 0 || std::size_t(shell) >= impl_->shells.size())
+    throw std::out_of_range("SkinQuery: shell " + std::to_string(shell) + " of " +
+                            std::to_string(impl_->shells.size()));
+  return impl_->shells[std::size_t(shell)].closed;
+}
 
 FEATHERS_NAMESPACE_END
 }  // namespace feathers

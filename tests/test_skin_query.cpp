@@ -1,5 +1,6 @@
 // SkinQuery against brute force over all triangles and against analytic
-// inside-ness of a sphere and a cube.
+// inside-ness of a sphere and a cube, and skins of several overlapping
+// shells against analytic inside-ness and ray parity per shell.
 #include "feathers/skin_query.h"
 
 #include "fixtures.h"
@@ -437,6 +438,331 @@ TEST(SkinQuery, OneShellAnswersAsRecorded) {
     char text[32];
     std::snprintf(text, sizeof text, "0x%016llx", static_cast<unsigned long long>(hashes[i]));
     EXPECT_EQ(hashes[i], recorded[i]) << "mesh " << i << ": " << text;
+  }
+}
+
+// ------------------------------------------------------------- shells ---
+
+/// The meshes' triangles and points in one mesh, in order (the triangles of
+/// the first, then of the second, ...).
+Mesh merged(const std::vector<Mesh>& parts) {
+  Mesh m;
+  for (const Mesh& part : parts) {
+    const int base = int(m.points.size());
+    m.points.insert(m.points.end(), part.points.begin(), part.points.end());
+    for (const glm::ivec3& t : part.triangles) m.triangles.push_back(t + glm::ivec3(base));
+  }
+  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+    m.polygon_sizes.push_back(3);
+    for (int k = 0; k < 3; ++k) m.polygon_vertices.push_back(m.triangles[t][k]);
+    m.triangle_polygon.push_back(int(t));
+  }
+  return m;
+}
+
+Mesh moved(Mesh m, const glm::vec3& by) {
+  for (glm::vec3& p : m.points) p += by;
+  return m;
+}
+
+/// Two unit spheres, A at the origin and B at (1.2, 0, 0): each passes
+/// through the other's interior.
+constexpr float kApart = 1.2f;
+Mesh sphere_a() { return uv_sphere(1.0f, 64, 32); }
+Mesh sphere_b() { return uv_sphere(1.0f, 64, 32, glm::vec3(kApart, 0.0f, 0.0f)); }
+
+/// Whether a point is inside a unit sphere of the mesh above (1), outside it
+/// (0) or in the band between the polyhedron and the sphere (-1).
+int in_unit_sphere(const glm::vec3& p, const glm::vec3& center) {
+  const float l = glm::length(p - center);
+  return l < 0.998f ? 1 : l > 1.0001f ? 0 : -1;
+}
+
+/// Crossings of the ray from p along dir with the triangles [begin, end) of
+/// m, in double precision; -1 when the ray passes within rounding of an edge
+/// (the count is then not to be trusted).
+int crossings(const Mesh& m, std::size_t begin, std::size_t end, const glm::dvec3& p,
+              const glm::dvec3& dir) {
+  int n = 0;
+  for (std::size_t t = begin; t < end; ++t) {
+    const glm::ivec3 tri = m.triangles[t];
+    const glm::dvec3 a(m.points[std::size_t(tri.x)]), b(m.points[std::size_t(tri.y)]),
+        c(m.points[std::size_t(tri.z)]);
+    // Moller and Trumbore.
+    const glm::dvec3 e1 = b - a, e2 = c - a, h = glm::cross(dir, e2);
+    const double det = glm::dot(e1, h);
+    if (std::fabs(det) < 1e-14) continue;
+    const glm::dvec3 s = p - a, q = glm::cross(s, e1);
+    const double u = glm::dot(s, h) / det, v = glm::dot(dir, q) / det, d = glm::dot(e2, q) / det;
+    if (d <= 0.0) continue;
+    const double eps = 1e-9;
+    if (u < -eps || v < -eps || u + v > 1.0 + eps) continue;
+    if (u < eps || v < eps || u + v > 1.0 - eps) return -1;
+    ++n;
+  }
+  return n;
+}
+
+/// Whether p is inside any of the closed shells [ranges[i], ranges[i + 1])
+/// of m by the parity of a ray's crossings, the ray along the first of a few
+/// directions that passes no edge.
+bool inside_by_parity(const Mesh& m, const std::vector<std::size_t>& ranges, const glm::vec3& p) {
+  const glm::dvec3 dirs[3] = {glm::normalize(glm::dvec3(0.5377, 0.6124, 0.5792)),
+                              glm::normalize(glm::dvec3(-0.7311, 0.2089, 0.6495)),
+                              glm::normalize(glm::dvec3(0.1187, -0.9234, 0.3651))};
+  for (const glm::dvec3& dir : dirs) {
+    bool in = false, trusted = true;
+    for (std::size_t i = 0; i + 1 < ranges.size() && trusted; ++i) {
+      const int n = crossings(m, ranges[i], ranges[i + 1], glm::dvec3(p), dir);
+      trusted = n >= 0;
+      in = in || n % 2 == 1;
+    }
+    if (trusted) return in;
+  }
+  ADD_FAILURE() << "every ray passes an edge";
+  return false;
+}
+
+TEST(SkinQueryShells, ShellsAreTheConnectedPiecesNumberedByTheirLowestTriangle) {
+  const Mesh a = sphere_a(), b = sphere_b();
+  const Mesh m = merged({a, b});
+  const SkinQuery q = make_query(m);
+  ASSERT_EQ(q.shell_count(), 2u);
+  for (int t = 0; t < int(m.triangles.size()); ++t)
+    ASSERT_EQ(q.shell(t), std::size_t(t) < a.triangles.size() ? 0 : 1) << t;
+  EXPECT_EQ(q.shell(-1), -1);
+  EXPECT_EQ(q.shell(int(m.triangles.size())), -1);
+  EXPECT_TRUE(q.shell_closed(0));
+  EXPECT_TRUE(q.shell_closed(1));
+  EXPECT_TRUE(q.closed());
+  EXPECT_THROW(q.shell_closed(2), std::out_of_range);
+  EXPECT_EQ(make_query(a).shell_count(), 1u);
+
+  // The triangles of B first, then A's and B's taking turns: B is shell 0.
+  // A's first triangle (whose vertices no earlier triangle of A shares)
+  // joins A's pieces only as later triangles arrive.
+  Mesh turns = m;
+  turns.triangles.clear();
+  const std::size_t na = a.triangles.size(), nb = b.triangles.size();
+  for (std::size_t i = 0; i < std::max(na, nb); ++i) {
+    if (i < nb) turns.triangles.push_back(m.triangles[na + nb - 1 - i]);
+    if (i < na) turns.triangles.push_back(m.triangles[(i * 7) % na]);
+  }
+  ASSERT_EQ(turns.triangles.size(), m.triangles.size());
+  const SkinQuery tq = SkinQuery(turns, turns.points, vertex_normals(turns, turns.points));
+  ASSERT_EQ(tq.shell_count(), 2u);
+  for (int t = 0; t < int(turns.triangles.size()); ++t)
+    ASSERT_EQ(tq.shell(t), turns.triangles[std::size_t(t)].x >= int(a.points.size()) ? 0 : 1) << t;
+
+  // A shell with a boundary is open; the other stays closed.
+  Mesh open_b = b;
+  open_b.triangles.resize(open_b.triangles.size() - 64);  // no south cap
+  const Mesh half = merged({a, open_b});
+  const SkinQuery hq = make_query(half);
+  EXPECT_TRUE(hq.shell_closed(0));
+  EXPECT_FALSE(hq.shell_closed(1));
+  EXPECT_FALSE(hq.closed());
+}
+
+// Inside only A, only B, both or neither, against the spheres; inside, the
+// hit is the nearest point of the shells holding the point.
+TEST(SkinQueryShells, TwoOverlappingSpheresAgainstAnalytic) {
+  const Mesh a = sphere_a(), b = sphere_b();
+  const Mesh m = merged({a, b});
+  const SkinQuery q = make_query(m);
+  const glm::vec3 ca(0.0f), cb(kApart, 0.0f, 0.0f);
+  std::mt19937 rng(61);
+  int seen[4] = {0, 0, 0, 0};  // neither, only A, only B, both
+  for (int i = 0; i < 4000; ++i) {
+    const glm::vec3 p = feathers::test::random_point(rng, 1.4f) + glm::vec3(0.5f * kApart, 0.0f, 0.0f);
+    const int ia = in_unit_sphere(p, ca), ib = in_unit_sphere(p, cb);
+    if (ia < 0 || ib < 0) continue;
+    const int kind = ia + 2 * ib;
+    ++seen[kind];
+    bool in = !kind;
+    const ClosestHit h = q.closest(p, in);
+    ASSERT_EQ(in, kind != 0) << kind << ": " << p.x << " " << p.y << " " << p.z;
+    EXPECT_EQ(q.inside(p), in);
+    const double da = reference_closest(a, p).distance, db = reference_closest(b, p).distance;
+    // Outside, the nearest point of the skin; inside, of the shells holding p.
+    const double expected = kind == 1 ? da : kind == 2 ? db : std::min(da, db);
+    EXPECT_NEAR(h.distance, expected, 1e-5) << kind;
+    if (kind == 1) {
+      EXPECT_EQ(q.shell(h.triangle), 0);
+    } else if (kind == 2) {
+      EXPECT_EQ(q.shell(h.triangle), 1);
+    }
+    const float sd = q.signed_distance(p);
+    EXPECT_EQ(sd < 0.0f, in) << sd;
+    EXPECT_FLOAT_EQ(std::fabs(sd), h.distance);
+  }
+  for (int k = 0; k < 4; ++k) EXPECT_GT(seen[k], 100) << k;
+}
+
+// Inside A, nearest to B's surface (which passes through A): inside, the hit
+// on A, and a push along its normal by its distance leaves A.
+TEST(SkinQueryShells, APointInsideOneShellNearAnothersSurfaceLeavesItAlongTheHit) {
+  const Mesh a = sphere_a(), b = sphere_b();
+  const Mesh m = merged({a, b});
+  const SkinQuery q = make_query(m);
+  // The point the problem was seen at, then more of its kind.
+  std::vector<glm::vec3> pts = {{0.15f, 0.3f, 0.0f}};
+  std::mt19937 rng(67);
+  while (pts.size() < 400) {
+    const glm::vec3 p = feathers::test::random_point(rng, 1.0f);
+    if (in_unit_sphere(p, glm::vec3(0.0f)) != 1 || in_unit_sphere(p, {kApart, 0.0f, 0.0f}) != 0) continue;
+    if (q.shell(q.closest(p).triangle) != 1) continue;  // nearest to A's own surface
+    pts.push_back(p);
+  }
+  for (const glm::vec3& p : pts) {
+    const ClosestHit nearest = q.closest(p);
+    ASSERT_EQ(q.shell(nearest.triangle), 1);
+    bool in = false;
+    const ClosestHit h = q.closest(p, in, nearest.triangle);
+    ASSERT_TRUE(in) << p.x << " " << p.y << " " << p.z;
+    ASSERT_EQ(q.shell(h.triangle), 0);
+    EXPECT_GE(h.distance, nearest.distance);
+    EXPECT_NEAR(h.distance, reference_closest(a, p).distance, 1e-5);
+    const glm::vec3 out = p + (h.distance + 1e-3f) * h.normal;
+    EXPECT_GT(feathers::test::convex_margin(a, out), 0.0) << p.x << " " << p.y << " " << p.z;
+    EXPECT_LT(q.signed_distance(p), 0.0f);
+  }
+}
+
+// Two spheres and a box through both, against ray parity per shell.
+TEST(SkinQueryShells, ThreeShellsAgainstRayParity) {
+  const Mesh a = sphere_a(), b = sphere_b();
+  const Mesh c = moved(grid_cube(0.5f, 3), glm::vec3(0.6f, 0.8f, 0.1f));
+  const Mesh m = merged({a, b, c});
+  const std::vector<std::size_t> ranges = {0, a.triangles.size(), a.triangles.size() + b.triangles.size(),
+                                           m.triangles.size()};
+  const SkinQuery q = make_query(m);
+  ASSERT_EQ(q.shell_count(), 3u);
+  std::mt19937 rng(71);
+  int inside = 0, outside = 0;
+  for (int i = 0; i < 3000; ++i) {
+    const glm::vec3 p = feathers::test::random_point(rng, 1.7f) + glm::vec3(0.6f, 0.2f, 0.0f);
+    const feathers::test::Reference r = reference_closest(m, p);
+    if (r.distance < 1e-4) continue;
+    const bool expected = inside_by_parity(m, ranges, p);
+    bool in = !expected;
+    const ClosestHit h = q.closest(p, in);
+    ASSERT_EQ(in, expected) << p.x << " " << p.y << " " << p.z;
+    EXPECT_EQ(q.signed_distance(p) < 0.0f, expected);
+    if (expected) {
+      EXPECT_GE(h.distance, float(r.distance) * (1.0f - 1e-6f));
+    } else {
+      EXPECT_NEAR(h.distance, r.distance, 1e-5);
+    }
+    ++(expected ? inside : outside);
+  }
+  EXPECT_GT(inside, 500);
+  EXPECT_GT(outside, 500);
+}
+
+// An open shell (B without its south cap) through a closed one (A): a point
+// inside A is inside whatever surface is nearest; the open shell's own
+// answer stands where it is nearest.
+TEST(SkinQueryShells, AnOpenShellOverlappingAClosedOne) {
+  Mesh open_b = sphere_b();
+  open_b.triangles.resize(open_b.triangles.size() - 64);  // no south cap
+  const Mesh a = sphere_a();
+  const Mesh m = merged({a, open_b});
+  const SkinQuery q = make_query(m);
+  ASSERT_FALSE(q.shell_closed(1));
+  bool in = false;
+  // Inside A, nearest to the open shell's side, outside it.
+  const glm::vec3 p(0.15f, 0.3f, 0.0f);
+  ASSERT_EQ(q.shell(q.closest(p).triangle), 1);
+  ClosestHit h = q.closest(p, in);
+  EXPECT_TRUE(in);
+  EXPECT_EQ(q.shell(h.triangle), 0);
+  // Within the open shell, nearest to it, outside A: its own answer.
+  h = q.closest({1.9f, 0.3f, 0.0f}, in);
+  EXPECT_TRUE(in);
+  EXPECT_EQ(q.shell(h.triangle), 1);
+  // Nearest to A, outside it, within the open shell: an open shell has no
+  // inside away from its surface.
+  h = q.closest({1.05f, 0.0f, 0.0f}, in);
+  EXPECT_FALSE(in);
+  EXPECT_EQ(q.shell(h.triangle), 0);
+  // Outside both, and inside both.
+  EXPECT_FALSE(q.inside({3.0f, 0.0f, 0.0f}));
+  EXPECT_FALSE(q.inside({0.0f, 2.0f, 0.0f}));
+  EXPECT_FALSE(q.inside({-1.2f, 0.0f, 0.0f}));
+  EXPECT_TRUE(q.inside({0.6f, 0.1f, 0.0f}));
+  EXPECT_TRUE(q.inside({-0.5f, 0.0f, 0.2f}));
+}
+
+TEST(SkinQueryShells, SameAnswersFromEveryBvhHintAndFourThreads) {
+  const Mesh m = merged({sphere_a(), sphere_b(), moved(grid_cube(0.5f, 3), glm::vec3(0.6f, 0.8f, 0.1f))});
+  const SkinQuery fresh = make_query(m, SkinQuery::Build::kFresh);
+  const SkinQuery refit = make_query(m, SkinQuery::Build::kRefittable);
+  std::mt19937 rng(73);
+  std::vector<glm::vec3> pts;
+  for (int i = 0; i < 3000; ++i) pts.push_back(feathers::test::random_point(rng, 1.7f) + glm::vec3(0.6f, 0.2f, 0.0f));
+  pts.push_back({0.6f, 0.0f, 0.0f});  // on the circle where the spheres meet
+  const int triangles = int(m.triangles.size());
+  struct Answer {
+    ClosestHit hit;
+    bool in;
+  };
+  auto answers = [&](const SkinQuery& q, int salt) {
+    std::vector<Answer> out(pts.size());
+    int hint = -1;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      // No hint, the last answer's, and one anywhere.
+      const int h = salt == 0 ? -1 : salt == 1 ? hint : int((i * 7919u + std::size_t(salt)) % std::size_t(triangles));
+      out[i].hit = q.closest(pts[i], out[i].in, h);
+      hint = out[i].hit.triangle;
+    }
+    return out;
+  };
+  auto same = [](const Answer& x, const Answer& y) {
+    return x.in == y.in && x.hit.triangle == y.hit.triangle &&
+           std::memcmp(&x.hit.point, &y.hit.point, sizeof(glm::vec3)) == 0 &&
+           std::memcmp(&x.hit.normal, &y.hit.normal, sizeof(glm::vec3)) == 0 &&
+           std::memcmp(&x.hit.barycentric, &y.hit.barycentric, sizeof(glm::vec3)) == 0 &&
+           std::memcmp(&x.hit.distance, &y.hit.distance, sizeof(float)) == 0;
+  };
+  const std::vector<Answer> serial = answers(fresh, 0);
+  for (int salt : {1, 2, 3}) {
+    const std::vector<Answer> other = answers(salt % 2 ? refit : fresh, salt);
+    for (std::size_t i = 0; i < pts.size(); ++i) ASSERT_TRUE(same(serial[i], other[i])) << salt << " " << i;
+  }
+  std::vector<std::vector<Answer>> threaded(4);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] { threaded[std::size_t(t)] = answers(t % 2 ? refit : fresh, t); });
+  for (std::thread& t : threads) t.join();
+  for (const std::vector<Answer>& x : threaded)
+    for (std::size_t i = 0; i < pts.size(); ++i) ASSERT_TRUE(same(serial[i], x[i])) << i;
+}
+
+// Moving the shells apart (and B through where A was) refits their bounds:
+// the answers are those of a fresh build.
+TEST(SkinQueryShells, RefitMatchesAFreshBuild) {
+  const Mesh a = sphere_a(), b = sphere_b();
+  const Mesh m = merged({a, b});
+  SkinQuery q = make_query(m);
+  Mesh m2 = merged({moved(a, {-0.5f, 0.3f, 0.0f}), moved(b, {-1.5f, 0.0f, 0.2f})});
+  const std::vector<glm::vec3> normals = vertex_normals(m2, m2.points);
+  q.refit(m2.points, normals);
+  for (SkinQuery::Build build : {SkinQuery::Build::kFresh, SkinQuery::Build::kRefittable}) {
+    const SkinQuery fresh(m2, m2.points, normals, build);
+    std::mt19937 rng(79);
+    for (int i = 0; i < 2000; ++i) {
+      const glm::vec3 p = feathers::test::random_point(rng, 2.0f);
+      bool x = false, y = false;
+      const ClosestHit h1 = q.closest(p, x), h2 = fresh.closest(p, y);
+      ASSERT_EQ(h1.triangle, h2.triangle);
+      ASSERT_EQ(h1.distance, h2.distance);
+      ASSERT_EQ(x, y);
+      const int ia = in_unit_sphere(p, {-0.5f, 0.3f, 0.0f}), ib = in_unit_sphere(p, {-0.3f, 0.0f, 0.2f});
+      if (ia >= 0 && ib >= 0) {
+        ASSERT_EQ(x, ia == 1 || ib == 1);
+      }
+    }
   }
 }
 
