@@ -219,6 +219,7 @@ struct SkinQuery::Impl {
   QueryState start(const glm::vec3& p, Result& r) const;
   void consider(QueryState& s, int t) const;
   void search(QueryState& s, int shell) const;
+  template <bool kMapped>
   static bool visit(RTCPointQueryFunctionArguments* args);
   Result query(const glm::vec3& p, int hint = -1) const;
   ClosestHit hit(const glm::vec3& p, const Result& r) const;
@@ -534,11 +535,12 @@ void SkinQuery::Impl::consider(QueryState& s, int t) const {
   s.reach2 = reach2(r.d2, s.margin);
 }
 
+template <bool kMapped>
 bool SkinQuery::Impl::visit(RTCPointQueryFunctionArguments* args) {
   auto* s = static_cast<QueryState*>(args->userPtr);
   Result* res = s->result;
   const Impl& m = *s->impl;
-  const int t = s->map ? s->map[args->primID] : int(args->primID);
+  const int t = kMapped ? s->map[args->primID] : int(args->primID);
   // Farther than the best so far by the triangle's slab (with room for
   // this test's rounding): passed over without its exact closest point.
   // Before any best, reach2 is infinite and nothing is passed over.
@@ -560,14 +562,18 @@ bool SkinQuery::Impl::visit(RTCPointQueryFunctionArguments* args) {
   return false;
 }
 
-/// The best of shell `shell`'s triangles and the best so far.
+/// The best of shell `shell`'s triangles and the best so far (s.q.radius
+/// is left as the traversal leaves it).
 void SkinQuery::Impl::search(QueryState& s, int shell) const {
   const Shell& sh = shells[std::size_t(shell)];
-  s.map = shells.size() > 1 ? order.data() + sh.begin : nullptr;
   RTCPointQueryContext context;
   rtcInitPointQueryContext(&context);
-  rtcPointQuery(sh.scene, &s.q, &context, visit, &s);
-  if (s.result->triangle >= 0) s.q.radius = search_radius(s.result->d2, s.slack);
+  if (shells.size() == 1) {
+    rtcPointQuery(sh.scene, &s.q, &context, visit<false>, &s);
+  } else {
+    s.map = order.data() + sh.begin;
+    rtcPointQuery(sh.scene, &s.q, &context, visit<true>, &s);
+  }
 }
 
 SkinQuery::Impl::Result SkinQuery::Impl::query(const glm::vec3& p, int hint) const {
@@ -607,6 +613,7 @@ SkinQuery::Impl::Result SkinQuery::Impl::query(const glm::vec3& p, int hint) con
   });
   if (first >= 0) search(state, first);
   for (std::size_t i = 0; i < n; ++i) {
+    if (r.triangle >= 0) state.q.radius = search_radius(r.d2, state.slack);
     const double radius = double(state.q.radius);
     if (near[i].d2 > radius * radius) break;
     search(state, near[i].shell);
