@@ -1,5 +1,6 @@
-// Closed test skins built in code (a UV sphere, a subdivided cube) and plain
-// reference queries over all their triangles, in double precision.
+// Closed test skins built in code (a UV sphere, a subdivided cube, voxels,
+// several of them in one mesh) and plain reference queries over all their
+// triangles, in double precision.
 #pragma once
 
 #include "feathers/mesh.h"
@@ -144,6 +145,29 @@ inline Mesh voxel_mesh(const std::vector<glm::ivec3>& voxels) {
     for (int k = 0; k < 3; ++k) m.polygon_vertices.push_back(m.triangles[t][k]);
     m.triangle_polygon.push_back(int(t));
   }
+  return m;
+}
+
+/// The meshes' triangles and points in one mesh, in order (the triangles of
+/// the first, then of the second, ...).
+inline Mesh merged(const std::vector<Mesh>& parts) {
+  Mesh m;
+  for (const Mesh& part : parts) {
+    const int base = int(m.points.size());
+    m.points.insert(m.points.end(), part.points.begin(), part.points.end());
+    for (const glm::ivec3& t : part.triangles) m.triangles.push_back(t + glm::ivec3(base));
+  }
+  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+    m.polygon_sizes.push_back(3);
+    for (int k = 0; k < 3; ++k) m.polygon_vertices.push_back(m.triangles[t][k]);
+    m.triangle_polygon.push_back(int(t));
+  }
+  return m;
+}
+
+/// The mesh translated by `by`.
+inline Mesh moved(Mesh m, const glm::vec3& by) {
+  for (glm::vec3& p : m.points) p += by;
   return m;
 }
 

@@ -151,6 +151,57 @@ INSTANTIATE_TEST_SUITE_P(Facings, BarbSolverFacing,
                          ::testing::Values(glm::vec3(-1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(0, 0, -1),
                                            glm::vec3(0.6f, -0.48f, 0.64f)));
 
+// A skin of two closed spheres through each other (A at the origin, B at
+// (1.2, 0, 0)), and feathers rooted on A beside where they meet, whose
+// barbs dip into A where B's surface, inside A, is the nearest: every CV
+// ends outside both, at least the offset from the skin.
+class BarbSolverShells : public ::testing::TestWithParam<glm::vec3> {};
+
+TEST_P(BarbSolverShells, PushesBarbsOutOfOverlappingShells) {
+  const Mesh a = uv_sphere(kRadius, 48, 24), b = uv_sphere(kRadius, 48, 24, glm::vec3(1.2f, 0.0f, 0.0f));
+  const Mesh m = feathers::test::merged({a, b});
+  const SkinQuery skin(m, m.points, vertex_normals(m, m.points));
+  ASSERT_EQ(skin.shell_count(), 2u);
+  const float offset = 0.02f;
+  const Feather before = feather_on_sphere(GetParam(), 0.8f, 0.1f);
+  auto in_either = [&](const glm::vec3& p) {
+    return feathers::test::convex_margin(a, p) < 0.0 || feathers::test::convex_margin(b, p) < 0.0;
+  };
+  std::size_t inside_before = 0, nearest_elsewhere = 0;
+  for (const FeatherPose& p : before.poses)
+    for (std::size_t s = 0; s < 2; ++s)
+      for (std::size_t k = 0; k < 4; ++k)
+        for (std::size_t i = 1; i < 4; ++i) {
+          const glm::vec3 cv = p.barbs[s][k][i];
+          if (!in_either(cv)) continue;
+          ++inside_before;
+          // Inside A alone, nearest to B's surface.
+          if (feathers::test::convex_margin(b, cv) > 0.0 && skin.shell(skin.closest(cv).triangle) == 1)
+            ++nearest_elsewhere;
+        }
+  ASSERT_GT(inside_before, 10u);
+  ASSERT_GT(nearest_elsewhere, 0u) << "the case that needs the shells told apart";
+  EXPECT_EQ(count_cvs_inside(before, skin), inside_before);
+
+  Feather f = before;
+  const BarbSolverStats stats = solve_barbs(f, skin, offset);
+  EXPECT_EQ(stats.inside_before, inside_before);
+  EXPECT_EQ(stats.inside_after, 0u);
+  EXPECT_EQ(count_cvs_inside(f, skin), 0u);
+  for (const FeatherPose& p : f.poses)
+    for (std::size_t s = 0; s < 2; ++s)
+      for (std::size_t k = 0; k < 4; ++k)
+        for (std::size_t i = 1; i < 4; ++i) {
+          const glm::vec3 cv = p.barbs[s][k][i];
+          EXPECT_FALSE(in_either(cv)) << s << " " << k << " " << i;
+          EXPECT_GE(feathers::test::reference_closest(m, cv).distance, offset - 1e-6) << s << " " << k << " " << i;
+        }
+}
+
+INSTANTIATE_TEST_SUITE_P(BesideTheSeam, BarbSolverShells,
+                         ::testing::Values(glm::vec3(0.5f, 0.866f, 0.0f), glm::vec3(0.5f, 0.0f, 0.866f),
+                                           glm::vec3(0.45f, -0.6f, 0.66f)));
+
 // On a flat face, the part of a barb past a pushed CV moves rigidly with it.
 TEST(BarbSolver, CarriesTheOuterBarbWithAPushedCv) {
   const Mesh m = feathers::test::grid_cube(1.0f, 8);

@@ -23,6 +23,8 @@ namespace {
 using namespace feathers;
 using feathers::test::convex_margin;
 using feathers::test::grid_cube;
+using feathers::test::merged;
+using feathers::test::moved;
 using feathers::test::reference_closest;
 using feathers::test::uv_sphere;
 
@@ -442,28 +444,6 @@ TEST(SkinQuery, OneShellAnswersAsRecorded) {
 }
 
 // ------------------------------------------------------------- shells ---
-
-/// The meshes' triangles and points in one mesh, in order (the triangles of
-/// the first, then of the second, ...).
-Mesh merged(const std::vector<Mesh>& parts) {
-  Mesh m;
-  for (const Mesh& part : parts) {
-    const int base = int(m.points.size());
-    m.points.insert(m.points.end(), part.points.begin(), part.points.end());
-    for (const glm::ivec3& t : part.triangles) m.triangles.push_back(t + glm::ivec3(base));
-  }
-  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
-    m.polygon_sizes.push_back(3);
-    for (int k = 0; k < 3; ++k) m.polygon_vertices.push_back(m.triangles[t][k]);
-    m.triangle_polygon.push_back(int(t));
-  }
-  return m;
-}
-
-Mesh moved(Mesh m, const glm::vec3& by) {
-  for (glm::vec3& p : m.points) p += by;
-  return m;
-}
 
 /// Two unit spheres, A at the origin and B at (1.2, 0, 0): each passes
 /// through the other's interior.

@@ -3,7 +3,9 @@
 // Barbs grown from a rachis that lies close to the skin, or on a skin that
 // bends toward the feather, can pass through the body. solve_barbs() pushes
 // the control-barb CVs out along the skin's smooth normal; the rachis is left
-// to dynamics and only counted.
+// to dynamics and only counted. Where closed shells of the skin overlap, a CV
+// inside one is pushed along the normal of that shell's nearest point, out of
+// it (and then out of any other it is still in; see SkinQuery::closest()).
 #pragma once
 
 #include "feathers/feather.h"
