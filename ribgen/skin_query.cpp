@@ -312,14 +312,16 @@ void SkinQuery::Impl::build_shells() {
     of[t] = l;
   }
   shells.assign(std::size_t(count), Shell{});
-  for (std::size_t t = 0; t < nt; ++t)
-    for (int k = 0; k < 3; ++k)
-      if (!edge_manifold[std::size_t(triangle_edges[t][std::size_t(k)])])
-        shells[std::size_t(of[t])].closed = false;
   if (count == 1) {
     shells[0].end = int(nt);
+    shells[0].closed = closed;
     return;
   }
+  if (!closed)
+    for (std::size_t t = 0; t < nt; ++t)
+      for (int k = 0; k < 3; ++k)
+        if (!edge_manifold[std::size_t(triangle_edges[t][std::size_t(k)])])
+          shells[std::size_t(of[t])].closed = false;
   // Each shell's triangles in a run, in their order in the mesh.
   for (std::size_t t = 0; t < nt; ++t) ++shells[std::size_t(of[t])].end;
   int at = 0;
