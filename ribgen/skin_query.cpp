@@ -142,8 +142,13 @@ struct SkinQuery::Impl {
     RTCGeometry geometry = nullptr;
     int begin = 0, end = 0;  // its run of `order`
     bool closed = true;      // every edge of it manifold
-    // The bounds of its vertices, per frame (several shells only).
+    // The bounds of its vertices, per frame (several shells only): a box,
+    // and the slabs across the box's four diagonals (the least and most of
+    // dot(diagonal k, vertex) over the vertices, in double precision), which
+    // hold a point inside the shell too.
     glm::vec3 lo{0.0f}, hi{0.0f};
+    double diagonal_lo[4] = {0.0, 0.0, 0.0, 0.0}, diagonal_hi[4] = {0.0, 0.0, 0.0, 0.0};
+    bool may_hold(const glm::vec3& p) const;
   };
   std::vector<Shell> shells;
   std::vector<int> order;               // several shells only
@@ -343,11 +348,22 @@ void SkinQuery::Impl::build_shells() {
   triangle_shell = std::move(of);
 }
 
+namespace {
+
+/// dot((1, +-1, +-1), p) for diagonal k: the signs of y and z by its bits.
+double along_diagonal(int k, const glm::dvec3& p) {
+  return p.x + ((k & 1) ? -p.y : p.y) + ((k & 2) ? -p.z : p.z);
+}
+
+}  // namespace
+
 void SkinQuery::Impl::bound_shells() {
   if (shells.size() < 2) return;
+  const double inf = std::numeric_limits<double>::infinity();
   for (Shell& sh : shells) {
     sh.lo = glm::vec3(std::numeric_limits<float>::infinity());
     sh.hi = -sh.lo;
+    for (int k = 0; k < 4; ++k) sh.diagonal_lo[k] = inf, sh.diagonal_hi[k] = -inf;
   }
   for (std::size_t v = 0; v < vertex_count; ++v) {
     const int s = vertex_shell[v];
@@ -355,7 +371,31 @@ void SkinQuery::Impl::bound_shells() {
     Shell& sh = shells[std::size_t(s)];
     sh.lo = glm::min(sh.lo, points[v]);
     sh.hi = glm::max(sh.hi, points[v]);
+    const glm::dvec3 q(points[v]);
+    for (int k = 0; k < 4; ++k) {
+      const double d = along_diagonal(k, q);
+      sh.diagonal_lo[k] = std::min(sh.diagonal_lo[k], d);
+      sh.diagonal_hi[k] = std::max(sh.diagonal_hi[k], d);
+    }
   }
+  // The slabs a little wider, for the rounding of a projection (a point
+  // inside the shell is inside its vertices' convex hull, within them).
+  for (Shell& sh : shells)
+    for (int k = 0; k < 4; ++k) {
+      const double pad = 1e-6 * scale;
+      sh.diagonal_lo[k] -= pad;
+      sh.diagonal_hi[k] += pad;
+    }
+}
+
+bool SkinQuery::Impl::Shell::may_hold(const glm::vec3& p) const {
+  if (p.x < lo.x || p.y < lo.y || p.z < lo.z || p.x > hi.x || p.y > hi.y || p.z > hi.z) return false;
+  const glm::dvec3 q(p);
+  for (int k = 0; k < 4; ++k) {
+    const double d = along_diagonal(k, q);
+    if (d < diagonal_lo[k] || d > diagonal_hi[k]) return false;
+  }
+  return true;
 }
 
 void SkinQuery::Impl::set_frame(const std::vector<glm::vec3>& pts, const std::vector<glm::vec3>& vn) {
@@ -674,9 +714,7 @@ ClosestHit SkinQuery::Impl::answer(const glm::vec3& p, bool& in, int hint) const
   Result best;
   for (std::size_t i = 0; i < shells.size(); ++i) {
     const Shell& sh = shells[i];
-    if (int(i) == nearest || !sh.closed || p.x < sh.lo.x || p.y < sh.lo.y || p.z < sh.lo.z ||
-        p.x > sh.hi.x || p.y > sh.hi.y || p.z > sh.hi.z)
-      continue;
+    if (int(i) == nearest || !sh.closed || !sh.may_hold(p)) continue;
     Result mine = best;
     QueryState state = start(p, mine);
     if (hinted && shell_of(hint) == int(i)) consider(state, walk_toward(p, hint));
