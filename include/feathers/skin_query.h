@@ -12,7 +12,7 @@
 // SkinQuery at once. Results are deterministic: they do not depend on the
 // BVH, the thread count or the order of queries (ties between triangles at
 // the same distance go to the lowest triangle index). A skin of one shell
-// is searched exactly as before shells were told apart, to the bit.
+// has a single BVH and one search per query.
 #pragma once
 
 #include "feathers/mesh.h"
