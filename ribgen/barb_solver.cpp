@@ -148,7 +148,8 @@ std::size_t count_cvs_inside(const Feather& f, const SkinQuery& skin) {
 
 namespace {
 
-constexpr int kEmittedRounds = 8;
+constexpr int kEmittedRounds = 24;
+constexpr float kMaxMoveFraction = 0.5f;
 
 /// The largest rise asked of each control-barb CV (1..3) of one pose, and
 /// the move of each rachis CV (1..3).
@@ -206,7 +207,11 @@ void scan(const Feather& f, const Expansion& ex, const SkinQuery* skins, float t
       if (!in) continue;
       if (count) ++counts.inside;
       if (pm) {
-        ask(pm->rachis[i - 1], (boost * (target + h.distance)) * h.normal);
+        // Out the way the feather grows, where the nearest way out leads
+        // under it (through a thin part, or into another shell).
+        const glm::vec3 up = f.poses[k].skin_normal;
+        const glm::vec3 way = glm::dot(h.normal, up) < 0.0f ? up : h.normal;
+        ask(pm->rachis[i - 1], (boost * (target + h.distance)) * way);
         pm->any = true;
       }
     }
@@ -249,7 +254,13 @@ void scan(const Feather& f, const Expansion& ex, const SkinQuery* skins, float t
         if (!pm) continue;
         // The control CV of the same rank (of the 4), which carries those beyond it.
         const int rank = segments == 1 ? j : std::clamp((j + 2) / 4, 1, 3);
-        const glm::vec3 need = (boost * (target + h.distance)) * h.normal;
+        // A CV whose nearest way out leads under the feather (out of a thin
+        // part's far face, or down from a part lying over the feather toward
+        // the skin it grows from, where there is no room) goes out the way
+        // the feather grows instead.
+        const glm::vec3 up = f.poses[k].skin_normal;
+        const bool under = glm::dot(h.normal, up) < 0.0f;
+        const glm::vec3 need = (boost * (target + h.distance)) * (under ? up : h.normal);
         auto& rise = pm->rise[std::size_t(side)];
         ask(rise[std::size_t(m)][std::size_t(rank - 1)], ((1.0f - w) / norm) * need);
         ask(rise[std::size_t(m + 1)][std::size_t(rank - 1)], (w / norm) * need);
@@ -259,29 +270,53 @@ void scan(const Feather& f, const Expansion& ex, const SkinQuery* skins, float t
   }
 }
 
+/// How far each CV has moved in one solve, per pose: the rachis's 1..3 and
+/// every control barb's 1..3.
+struct Moved {
+  std::array<float, 3> rachis{};
+  std::array<std::array<std::array<float, 3>, Limits::kMaxControlBarbs>, 2> barbs{};
+};
+
+/// v shortened so that `moved` plus its length stays within `budget`;
+/// `moved` grows by what is taken.
+glm::vec3 within(const glm::vec3& v, float& moved, float budget) {
+  const float length = glm::length(v);
+  const float room = std::max(budget - moved, 0.0f);
+  const glm::vec3 out = length > room ? v * (room / length) : v;
+  moved += std::min(length, room);
+  return out;
+}
+
 /// Applies one round's moves: the rachis CVs, every control barb carried by
 /// its root's move on the rachis, then the rises of the control barbs' CVs
-/// (each carrying those beyond it on its barb).
-void apply_moves(Feather& f, const std::vector<PoseMoves>& moves) {
+/// (each carrying those beyond it on its barb); no CV's own moves in all
+/// rounds together go past `budget`.
+void apply_moves(Feather& f, const std::vector<PoseMoves>& moves, std::vector<Moved>& moved,
+                 float budget) {
   for (std::size_t k = 0; k < moves.size() && k < f.poses.size(); ++k) {
     const PoseMoves& pm = moves[k];
     if (!pm.any) continue;
     FeatherPose& pose = f.poses[k];
     const bool rachis_moves = pm.rachis[0] != glm::vec3(0.0f) || pm.rachis[1] != glm::vec3(0.0f) ||
                               pm.rachis[2] != glm::vec3(0.0f);
-    for (std::size_t i = 0; i < 3; ++i) pose.rachis[i + 1] += pm.rachis[i];
+    std::array<glm::vec3, 3> rachis_move;
+    for (std::size_t i = 0; i < 3; ++i) {
+      rachis_move[i] = within(pm.rachis[i], moved[k].rachis[i], budget);
+      pose.rachis[i + 1] += rachis_move[i];
+    }
     for (int side = 0; side < 2; ++side) {
       for (int m = 0; m < barb_count(f, side); ++m) {
         Cubic3& barb = pose.barbs[std::size_t(side)][std::size_t(m)];
         if (rachis_moves) {
           const float t = f.params[std::size_t(side)].t[std::size_t(m)], u = 1.0f - t;
-          const glm::vec3 root = 3.0f * u * u * t * pm.rachis[0] + 3.0f * u * t * t * pm.rachis[1] +
-                                 t * t * t * pm.rachis[2];
+          const glm::vec3 root = 3.0f * u * u * t * rachis_move[0] +
+                                 3.0f * u * t * t * rachis_move[1] + t * t * t * rachis_move[2];
           for (glm::vec3& cv : barb) cv += root;
         }
         glm::vec3 carry(0.0f);
         for (std::size_t i = 0; i < 3; ++i) {
-          ask(carry, pm.rise[std::size_t(side)][std::size_t(m)][i]);
+          ask(carry, within(pm.rise[std::size_t(side)][std::size_t(m)][i],
+                            moved[k].barbs[std::size_t(side)][std::size_t(m)][i], budget));
           barb[i + 1] += carry;
         }
       }
@@ -321,12 +356,16 @@ EmittedSolverStats solve_emitted(Feather& f, const SkinQuery* skins, std::size_t
   const float target = 0.5f * std::max(offset, 0.0f);
   Expansion ex;
   std::vector<PoseMoves> moves;
+  // No CV moves farther, over all rounds, than half the rachis: a
+  // barb deep inside another part stays counted rather than stretched.
+  std::vector<Moved> moved(poses);
+  const float budget = kMaxMoveFraction * bezier_arc_length(f.poses.at(0).rachis);
   for (int round = 0;; ++round) {
     ScanCounts counts;
     moves.assign(poses, PoseMoves{});
     std::vector<PoseMoves>* want = round < kEmittedRounds ? &moves : nullptr;
     // Later rounds ask more, for the barbs that the first rises left inside.
-    const float boost = 1.0f + 0.5f * float(round);
+    const float boost = std::min(1.0f + 0.5f * float(round), 3.0f);
     expand_alone(f, split_barbs ? 4 : 1, ex, sparse);
     scan(f, ex, skins, target, boost, true, counts, want, only);
     stats.queries += counts.queries;
@@ -338,7 +377,7 @@ EmittedSolverStats solve_emitted(Feather& f, const SkinQuery* skins, std::size_t
     bool any = false;
     for (const PoseMoves& pm : moves) any = any || pm.any;
     if (!any || !want) break;
-    apply_moves(f, moves);
+    apply_moves(f, moves, moved, budget);
     stats.rounds = round + 1;
   }
   return stats;

@@ -373,8 +373,11 @@ TEST(EmittedSolver, KeepsEveryEmittedCvOutsideTheSkin) {
     for (int segments : {1, 4}) {
       // Split into 4 segments, barbs that hug the sphere pass into it between
       // CVs that lie outside; as 4 CVs, barbs grown into the sphere.
-      const Feather f = segments == 4 ? hugging_feather(facing) : feather_on_sphere(facing, 0.8f, 0.0f);
-      if (segments == 4) EXPECT_EQ(brute_inside_barb_cvs(m, f), 0u) << "the control barbs are outside";
+      const Feather f =
+          segments == 4 ? hugging_feather(facing) : feather_on_sphere(facing, 0.8f, 0.0f);
+      if (segments == 4) {
+        EXPECT_EQ(brute_inside_barb_cvs(m, f), 0u) << "the control barbs are outside";
+      }
       Feather g = f;
       g.barb_density = 60.0f;
       ASSERT_EQ(validate(g, 2), "");
@@ -396,8 +399,9 @@ TEST(EmittedSolver, KeepsEveryEmittedCvOutsideTheSkin) {
             const Cubic3& was = f.poses[k].barbs[std::size_t(side)][std::size_t(b)];
             const Cubic3& now = g.poses[k].barbs[std::size_t(side)][std::size_t(b)];
             EXPECT_EQ(was[0], now[0]);
-            if (segments == 4)  // barbs 0.005 outside, dipping a little between CVs
+            if (segments == 4) {  // barbs 0.005 outside, dipping a little between CVs
               for (std::size_t i = 1; i < 4; ++i) EXPECT_LT(glm::distance(was[i], now[i]), 0.05f);
+            }
           }
       // Solved once, solved again it stays as it is.
       Feather again = g;

@@ -99,22 +99,31 @@ struct EmittedSolverStats {
 /// for a payload whose pattern file loads (ExpandOptions::barb_segments 4:
 /// the same curve as 13 CVs) rather than as their own 4 CVs.
 ///
-/// A rachis CV inside is pushed out along the smooth normal at its closest
-/// point, to half the offset, and carries every control barb rigidly by the
-/// move of its root on the rachis (so barbs stay rooted). A barb CV inside,
-/// at rachis parameter t between control barbs k and k+1 (t's fraction w
-/// between them), asks the CV of the same rank of both to rise along that
-/// normal by the least-norm share of its depth plus half the offset,
-/// (1 - w) d / ((1 - w)^2 + w^2) and w d / ((1 - w)^2 + w^2); each control
-/// CV takes the largest rise asked of it and carries the CVs beyond it on
-/// its barb (the barb solver's smoothness rule). Rounds of moves repeat,
-/// each from a new expansion, until nothing is inside, at most 8; nothing
-/// moves when nothing is inside.
+/// A CV inside moves out along the smooth normal at its closest point (the
+/// nearest way out of the shells that hold it, SkinQuery::closest), or,
+/// where that normal points against the feather's skin normal (out of a
+/// thin part's far face, or down from a part lying over the feather toward
+/// the skin it grows from), along the feather's skin normal: by its depth
+/// plus half the offset. A rachis CV inside moves so and carries every
+/// control barb rigidly by the move of its root on the rachis (so barbs stay
+/// rooted). A barb CV inside, at rachis parameter t between control barbs k
+/// and k+1 (t's fraction w between them), asks the CV of the same rank of
+/// both to rise by the least-norm shares of that move, (1 - w) / ((1 - w)^2
+/// + w^2) and w / ((1 - w)^2 + w^2) of it; each control CV takes the
+/// largest rise asked of it and carries the CVs beyond it on its barb (the
+/// barb solver's smoothness rule). Rounds of moves repeat, each from a new
+/// expansion, until nothing is inside, at most 24, each round asking half as
+/// much again as the first, up to three times as much; no CV moves farther
+/// over all rounds than half its rachis's arc length (a barb caught deep in
+/// another part is left counted rather than stretched). Nothing moves when
+/// nothing is inside.
 ///
-/// A CV is certified outside without a query when it lies nearer to the
-/// last queried CV of the same rank (on the neighbouring barb of its side)
-/// than half that CV's distance outside: the distance to the boundary of a
-/// union of closed shells grows by at most the distance moved. f must be
+/// A CV is certified outside without a query when the distance it is known
+/// to lie outside, from the last queried (or certified) CV of the same rank
+/// on the neighbouring barb of its side or the last CV of its own barb, is
+/// still positive (90% of that CV's distance less the distance between
+/// them): the distance to the boundary of a union of closed shells falls by
+/// at most the distance moved. f must be
 /// valid (validate()). Throws std::invalid_argument for a non-finite offset,
 /// or poses != f.poses.size().
 ///
