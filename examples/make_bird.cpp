@@ -5,8 +5,10 @@
 //   feather-example-bird -o examples
 //
 // writes examples/bird/bird.obj (the rest mesh, frame 1), bird/bird.pc2,
-// maps/{length,density,color}.exr and bird.groom.json. Nothing is random:
-// every run writes the same files.
+// maps/{length,density,flight,bare,layer,color}.exr, patterns/flight_bars.json,
+// bird.groom.json and bird_closeup.groom.json (the same groom, its camera up
+// close on the back and the wing). Nothing is random: every run writes the
+// same files.
 //
 // The bird faces +x with +y up and its wings at +z and -z; the body is about
 // one unit long. Every part is an ellipse swept along a spline spine and
@@ -23,15 +25,21 @@
 // at its shoulder, creasing the skin there; at frame 31 the wings flick up 80
 // degrees in one frame and settle back over five.
 //
-// Two feather systems share the maps: "contour" (body, neck and head;
-// density.exr red) and "wings" (density.exr green). Their spacings are first
-// estimated from the area (a follicle per 0.87 (spacing x length)^2 where
-// density is 1), then corrected against feathers::place_follicles run on
-// the files as written, so that ribgen grows about 750 feathers.
+// Five feather systems of three kinds share the maps: "contour" (body, neck,
+// head and the wings' coverts: density.exr red, length.exr red), "down" (a
+// soft layer where the body would show: density green, length blue), and
+// the flight feathers, "tail" (density blue) and one system per wing
+// ("wing_z+", "wing_z-": flight.exr red and green, length.exr green), whose
+// vanes are narrow on the leading edge. The beak and the eyes are bare
+// (bare.exr). Each system has a layer (the contour feathers' painted in
+// layer.exr), so that where kinds meet the flight feathers lie over the
+// body's feathers and the wing's coverts over the flight feathers' roots.
+// Every solver is on.
 #include "feathers/cache.h"
 #include "feathers/groom.h"
 #include "feathers/mesh.h"
 #include "feathers/output_file.h"
+#include "feathers/pattern_tools.h"
 #include "feathers/placement.h"
 #include "feathers/texture_map.h"
 #include "feathers/version.h"
@@ -63,9 +71,6 @@ constexpr float kPi = 3.14159265358979323846f;
 constexpr float kTwoPi = 2.0f * kPi;
 constexpr int kFrames = 48;
 constexpr int kMapSize = 256;
-constexpr double kTargetFeathers = 750.0;
-/// Wing feathers sit closer, relative to their length, than body feathers.
-constexpr double kWingSpacingRatio = 0.8;
 
 float radians(float degrees) { return degrees * kPi / 180.0f; }
 
@@ -649,9 +654,16 @@ std::vector<glm::vec3> skin(const std::vector<glm::vec3>& rest, const std::vecto
 
 /// What the maps hold at one point of the skin.
 struct Plumage {
-  float length = 0.1f;
-  float body_density = 0.0f;  ///< density of the "contour" system
-  float wing_density = 0.0f;  ///< density of the "wings" system
+  float contour_length = 0.1f;  ///< rachis length of the contour feathers
+  float flight_length = 0.3f;   ///< of the flight feathers (wings and tail)
+  float down_length = 0.05f;    ///< of the down
+  float contour = 0.0f;         ///< densities of the systems
+  float down = 0.0f;
+  float tail = 0.0f;
+  float wing_plus_z = 0.0f;
+  float wing_minus_z = 0.0f;
+  float contour_layer = 1.0f;  ///< over the body's down, under the flight feathers
+  bool bare = false;  ///< beak and eyes
   glm::vec3 color{0.5f};
 };
 
@@ -706,34 +718,56 @@ Plumage plumage(const std::array<Part, kPartCount>& parts, int id, float s, floa
       const float rump = smoothstep(0.72f, 0.86f, s);
       out.color = mix(mix(belly, back * mottle, dorsal), breast, 0.9f * chest);
       out.color = mix(out.color, mix(tail, tail_tip, smoothstep(0.94f, 0.975f, s)), rump);
-      const float base = mix(mix(0.08f, 0.12f, smoothstep(0.0f, 0.3f, s)), 0.135f, dorsal);
-      out.length = mix(base, 0.38f, smoothstep(0.7f, 0.97f, s));
-      // Under a folded wing: fewer, shorter feathers that stay beneath it.
+      out.contour_length = mix(mix(0.1f, 0.14f, smoothstep(0.0f, 0.3f, s)), 0.15f, dorsal);
+      // The tail: flight feathers from the rump, under the contour feathers'
+      // last rows.
+      const float tail_zone = smoothstep(0.8f, 0.86f, s);
+      out.tail = tail_zone;
+      out.flight_length = mix(0.3f, 0.36f, smoothstep(0.86f, 0.97f, s));
+      out.contour = 1.0f - smoothstep(0.88f, 0.94f, s);
+      // Under a folded wing, which covers the skin there, nothing grows: the
+      // wing lies close over it and leaves its feathers no room.
       bool covered = false;
       for (int k = 1; k <= 8 && !covered; ++k) {
         const glm::vec3 q = p + n * (0.012f * float(k));
         covered = parts[kWingPlusZ].contains(q) || parts[kWingMinusZ].contains(q);
       }
-      if (covered) out.length = std::min(out.length, 0.08f);
-      out.body_density = covered ? 0.5f : 1.0f;
+      if (covered) buried = true;
+      // Down where the body would show: on the breast and the belly.
+      const float belly_side = smoothstep(-0.1f, -0.5f, n.y);
+      const float breast_front = 1.0f - smoothstep(0.25f, 0.4f, s);
+      out.down = std::max(belly_side, breast_front) * (1.0f - tail_zone);
+      out.down_length = 0.5f * out.contour_length;
       break;
     }
     case kNeck: {
       const float nape = smoothstep(-0.2f, 0.4f, glm::dot(n, glm::normalize(glm::vec3(-1.0f, 0.5f, 0.0f))));
       out.color = mix(mix(cheek, breast, smoothstep(0.2f, 0.75f, s)), back * mottle, nape);
-      out.length = mix(0.05f, 0.085f, smoothstep(0.1f, 0.8f, s));
-      out.body_density = 1.0f;
+      out.contour_length = mix(0.06f, 0.1f, smoothstep(0.1f, 0.8f, s));
+      out.contour = 1.0f;
+      // Down at the base of the neck, where it meets the body.
+      out.down = smoothstep(0.6f, 0.85f, s);
+      out.down_length = 0.5f * out.contour_length;
       break;
     }
     case kHead: {
       const float face = head_face_s(part);
       const float cap_top = smoothstep(0.25f, 0.6f, n.y);
-      const float eye = smoothstep(0.45f, 0.7f, std::fabs(n.z)) * band(n.y, 0.1f, 0.22f) *
-                        smoothstep(face, face + 0.1f, s);
-      out.color = mix(mix(cheek, crown, cap_top), stripe, eye);
-      if (s < face) out.color = beak;
-      out.length = mix(0.04f, 0.055f, smoothstep(face, 1.0f, s));
-      out.body_density = smoothstep(face, face + 0.14f, s);
+      const float eye_band = smoothstep(0.45f, 0.7f, std::fabs(n.z)) * band(n.y, 0.1f, 0.22f) *
+                             smoothstep(face, face + 0.1f, s);
+      out.color = mix(mix(cheek, crown, cap_top), stripe, eye_band);
+      // The eye: a bare ring of skin on each side of the head.
+      const glm::vec3 eye_dir = glm::normalize(glm::vec3(0.45f, 0.25f, n.z >= 0.0f ? 0.86f : -0.86f));
+      const bool eye = glm::dot(n, eye_dir) > 0.975f;
+      if (s < face || eye) {
+        out.color = beak;
+        out.bare = true;
+        break;
+      }
+      out.contour_length = mix(0.045f, 0.06f, smoothstep(face, 1.0f, s));
+      // None at the back of the head, whose feathers would point down into
+      // the neck: the neck's first rows cover the nape.
+      out.contour = 1.0f - smoothstep(0.8f, 0.9f, s);
       break;
     }
     default: {
@@ -743,14 +777,21 @@ Plumage plumage(const std::array<Part, kPartCount>& parts, int id, float s, floa
       const float barred = smoothstep(0.3f, 0.7f, 0.5f + 0.5f * std::sin(kTwoPi * 9.0f * s));
       out.color = mix(covert * mottle, bar, std::max(band(s, 0.3f, 0.03f), band(s, 0.42f, 0.03f)));
       out.color = mix(out.color, mix(primary, primary_bar, 0.7f * barred), tip);
-      out.length = mix(0.12f, 0.4f, smoothstep(0.08f, 0.75f, s)) * (1.0f - 0.1f * smoothstep(0.85f, 1.0f, s)) *
-                   mix(1.0f, 0.55f, lead);
+      // Coverts near the shoulder, over the roots of the flight feathers.
+      // (None at the very root, where the wing sinks into the body and its
+      // coverts would point into it.)
+      out.contour = smoothstep(0.06f, 0.14f, s) * (1.0f - smoothstep(0.3f, 0.42f, s));
+      out.contour_layer = 3.0f;
+      out.contour_length = mix(0.08f, 0.13f, smoothstep(0.0f, 0.3f, s));
       const float inner = smoothstep(0.0f, 0.4f, -n.z * z);  // facing the body
-      out.wing_density = mix(1.0f, 0.6f, inner);
+      const float flight = smoothstep(0.12f, 0.22f, s) * (1.0f - inner);
+      (id == kWingPlusZ ? out.wing_plus_z : out.wing_minus_z) = flight;
+      out.flight_length = mix(0.16f, 0.42f, smoothstep(0.12f, 0.75f, s)) *
+                          (1.0f - 0.1f * smoothstep(0.85f, 1.0f, s)) * mix(1.0f, 0.55f, lead);
       break;
     }
   }
-  if (buried) out.body_density = out.wing_density = 0.0f;
+  if (buried) out.contour = out.down = out.tail = out.wing_plus_z = out.wing_minus_z = 0.0f;
   return out;
 }
 
@@ -769,19 +810,8 @@ std::vector<Plumage> paint(const std::array<Part, kPartCount>& parts, int size) 
   return out;
 }
 
-/// Bilinear lookup with the TextureMap convention (texel centres, clamped).
-glm::vec4 sample(const std::vector<glm::vec4>& texels, int size, const glm::vec2& uv) {
-  const float x = std::clamp(uv.x * float(size) - 0.5f, 0.0f, float(size - 1));
-  const float y = std::clamp((1.0f - uv.y) * float(size) - 0.5f, 0.0f, float(size - 1));
-  const int x0 = std::min(int(x), size - 2), y0 = std::min(int(y), size - 2);
-  const float fx = x - float(x0), fy = y - float(y0);
-  auto at = [&](int xi, int yi) { return texels[std::size_t(yi) * std::size_t(size) + std::size_t(xi)]; };
-  return (at(x0, y0) * (1.0f - fx) + at(x0 + 1, y0) * fx) * (1.0f - fy) +
-         (at(x0, y0 + 1) * (1.0f - fx) + at(x0 + 1, y0 + 1) * fx) * fy;
-}
-
 // ---------------------------------------------------------------------------
-// Checks and the feather estimate
+// Checks
 
 void check_mesh(const feathers::Mesh& mesh, const std::vector<std::vector<glm::vec3>>& frames) {
   for (const glm::vec2& uv : mesh.uvs)
@@ -814,32 +844,6 @@ double part_volume(const Creature& c, int id) {
   return v;
 }
 
-/// The sum over the rest skin of density / (0.87 length^2): a feather
-/// system's follicle count is this over spacing^2, as Poisson-disk sampling
-/// at spacing * length / sqrt(density) packs about one follicle per
-/// 0.87 spacing^2 of area.
-double coverage(const feathers::Mesh& mesh, const std::vector<glm::vec4>& length, const std::vector<glm::vec4>& density,
-                int channel) {
-  static const std::array<glm::vec3, 7> kAt{glm::vec3(1.0f / 3.0f), {0.6f, 0.2f, 0.2f}, {0.2f, 0.6f, 0.2f},
-                                            {0.2f, 0.2f, 0.6f}, {0.5f, 0.5f, 0.0f}, {0.0f, 0.5f, 0.5f},
-                                            {0.5f, 0.0f, 0.5f}};
-  double sum = 0.0;
-  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
-    const glm::ivec3 v = mesh.triangles[t], u = mesh.triangle_uvs[t];
-    const glm::vec3 a = mesh.points[std::size_t(v.x)], b = mesh.points[std::size_t(v.y)], c = mesh.points[std::size_t(v.z)];
-    const double area = 0.5 * double(glm::length(glm::cross(b - a, c - a)));
-    double mean = 0.0;
-    for (const glm::vec3& w : kAt) {
-      const glm::vec2 uv = w.x * mesh.uvs[std::size_t(u.x)] + w.y * mesh.uvs[std::size_t(u.y)] + w.z * mesh.uvs[std::size_t(u.z)];
-      const double d = sample(density, kMapSize, uv)[channel];
-      const double len = sample(length, kMapSize, uv).x;
-      mean += d / (0.87 * len * len);
-    }
-    sum += area * mean / double(kAt.size());
-  }
-  return sum;
-}
-
 // ---------------------------------------------------------------------------
 // The groom
 
@@ -861,7 +865,13 @@ nlohmann::ordered_json map(const char* path, const char* channel) {
   return m;
 }
 
-nlohmann::ordered_json groom(double body_spacing, double wing_spacing) {
+/// Each system's spacing: the distance between neighbouring follicles as a
+/// fraction of the local rachis length, where density is 1.
+struct Spacings {
+  double contour = 0.357, down = 0.9, tail = 0.12, flight = 0.22;
+};
+
+nlohmann::ordered_json groom(const Spacings& sp) {
   using json = nlohmann::ordered_json;
   json g;
   g["version"] = 1;
@@ -894,75 +904,113 @@ nlohmann::ordered_json groom(double body_spacing, double wing_spacing) {
   g["skin"] = {{"render", true}, {"color", {0.1, 0.08, 0.06}}, {"surface", "feather_skin"}};
   g["feather_surface"] = "feather";
 
-  auto vane = [](std::array<double, 4> t, std::array<double, 4> length, std::array<double, 4> angle,
-                 std::array<double, 4> curl, std::array<double, 4> lift) {
+  g["bare"] = "maps/bare.exr";
+
+  using Row = std::vector<double>;
+  auto vane = [](Row t, Row length, Row angle, Row curl, Row lift, Row side_scale) {
     json v;
     v["t"] = t;
     v["length"] = length;
     v["angle"] = angle;
     v["curl"] = curl;
     v["lift"] = lift;
-    v["side_scale"] = {1, 1};
+    v["side_scale"] = side_scale;
     return v;
   };
-  json body;
-  body["name"] = "contour";
-  body["seed"] = 1;
-  body["density"] = map("maps/density.exr", "r");
-  body["spacing"] = body_spacing;
-  body["length"] = map("maps/length.exr", "r");
-  body["inclination"] = 14;
-  body["polar"] = 0;
-  body["roll"] = 0;
-  body["curvature"] = 14;
-  // Feathers are stiff: a goal spring of 8 Hz on the body and 18 Hz on the
-  // wings (RachisDynamics::goal_spring), so that with dynamics on they
-  // follow the wing's flick at frame 31 instead of flapping behind it.
-  body["stiffness"] = 0.8;
-  body["barbs"] = 45;
-  body["color"] = {{"map", "maps/color.exr"}, {"scale", 1}};
-  body["vane"] = vane({0.15, 0.35, 0.7, 1.0}, {0.22, 0.3, 0.24, 0.06}, {75, 60, 42, 20}, {30, 22, 15, 5},
-                      {5, 4, 2, 0});
-
-  json wings;
-  wings["name"] = "wings";
-  wings["seed"] = 2;
-  wings["density"] = map("maps/density.exr", "g");
-  wings["spacing"] = wing_spacing;
-  wings["length"] = map("maps/length.exr", "r");
-  wings["inclination"] = 6;
-  wings["polar"] = 0;
-  wings["roll"] = 0;
-  wings["curvature"] = 6;
-  wings["stiffness"] = 0.9;
-  wings["barbs"] = 70;
-  wings["color"] = {{"map", "maps/color.exr"}, {"scale", 1}};
-  wings["vane"] = vane({0.1, 0.3, 0.75, 1.0}, {0.08, 0.13, 0.11, 0.02}, {60, 38, 26, 12}, {15, 10, 8, 3},
-                       {2, 2, 1, 0});
-  // Barred flight feathers: two variations of the stripes preset (each a
-  // few seconds of simulation when ribgen starts).
-  wings["pattern"] = "stripes";
-  wings["pattern_variations"] = 2;
-  g["systems"] = {body, wings};
-  // The neck twists as the head turns: its feathers follow the skin around
-  // them rather than the UV frame under their roots.
-  // The wing's shoulder creases as it flicks up 80 degrees at frame 31: the
+  auto system = [&](const char* name, int seed, json density, double spacing, json length) {
+    json sys;
+    sys["name"] = name;
+    sys["seed"] = seed;
+    sys["density"] = std::move(density);
+    sys["spacing"] = spacing;
+    sys["length"] = std::move(length);
+    sys["polar"] = 0;
+    sys["roll"] = 0;
+    sys["color"] = {{"map", "maps/color.exr"}, {"scale", 1}};
+    return sys;
+  };
+  // Contour feathers: body, neck, head and the wing's coverts; short, curved
+  // over the body, lying close, with broad rounded vanes whose barbs overlap
+  // so that the vane is opaque.
+  json contour = system("contour", 1, map("maps/density.exr", "r"), sp.contour,
+                        map("maps/length.exr", "r"));
+  contour["inclination"] = 8;
+  contour["curvature"] = 10;
+  contour["stiffness"] = 0.85;
+  contour["barbs"] = 40;
+  contour["barb_width"] = {0.03, 0.02};
+  contour["vane"] = vane({0.15, 0.35, 0.7, 1.0}, {0.28, 0.38, 0.3, 0.08}, {75, 60, 42, 20},
+                         {30, 22, 15, 5}, {5, 4, 2, 0}, {1, 1});
+  contour["layer"] = map("maps/layer.exr", "r");
+  // Down: a soft layer near the skin, under the contour feathers: short,
+  // fluffy, its long barbs curling and rising, lighter than the plumage.
+  json down = system("down", 3, map("maps/density.exr", "g"), sp.down, map("maps/length.exr", "b"));
+  down["inclination"] = 10;
+  down["curvature"] = 15;
+  down["stiffness"] = 0.6;
+  down["barbs"] = 16;
+  down["barb_width"] = {0.04, 0.025};
+  down["rachis_width"] = {0.015, 0.005};
+  down["color"] = {{"map", "maps/color.exr"}, {"scale", 1.3}};
+  down["vane"] = vane({0.05, 0.35, 0.7, 1.0}, {0.35, 0.45, 0.4, 0.2}, {65, 52, 40, 28},
+                      {30, 25, 20, 15}, {6, 5, 4, 2}, {1, 1});
+  down["layer"] = 0;
+  // Flight feathers: long and stiff, lying flat along the folded wing and
+  // the tail, overlapping in order; barred by the stripes pattern. The
+  // wings' vanes are asymmetric, narrow on the leading edge (the right side
+  // on the +z wing, the left on the -z wing, looking down the rachis).
+  auto flight = [&](const char* name, int seed, json density, Row side_scale) {
+    json f = system(name, seed, std::move(density), sp.flight, map("maps/length.exr", "g"));
+    f["inclination"] = 4;
+    f["curvature"] = 5;
+    f["stiffness"] = 0.92;
+    f["barbs"] = 70;
+    f["barb_width"] = {0.016, 0.01};
+    f["rachis_width"] = {0.012, 0.003};
+    f["vane"] = vane({0.08, 0.3, 0.65, 0.9, 1.0}, {0.05, 0.11, 0.12, 0.09, 0.03},
+                     {55, 34, 25, 18, 10}, {10, 8, 6, 4, 2}, {1, 0.5, 0.5, 0, 0}, side_scale);
+    f["pattern"] = "patterns/flight_bars.json";
+    f["pattern_variations"] = 1;
+    f["layer"] = 2;
+    return f;
+  };
+  json tail = flight("tail", 4, map("maps/density.exr", "b"), {1, 1});
+  tail["spacing"] = sp.tail;
+  tail["layer"] = 0.5;
+  g["systems"] = {contour, down, tail, flight("wing_z+", 2, map("maps/flight.exr", "r"), {1, 0.45}),
+                  flight("wing_z-", 5, map("maps/flight.exr", "g"), {0.45, 1})};
+  // Every solver on. The neck twists as the head turns: its feathers follow
+  // the skin around them rather than the UV frame under their roots. The
+  // wing's shoulder creases as it flicks up 80 degrees at frame 31: the
   // feathers there follow the crease at 10 degrees a frame beyond the skin
-  // around them.
-  g["solvers"] = {{"coherence", {{"max_turn", 10}}}, {"slide", {{"enabled", true}}}};
+  // around them, and dynamics give them inertia, gravity and a light breeze.
+  // Interpenetration layers neighbouring feathers like shingles.
+  json dynamics;
+  dynamics["enabled"] = true;
+  dynamics["gravity"] = {0, -9.8, 0};
+  dynamics["wind"] = {{"direction", {-1, 0, 0.3}}, {"strength", 2}, {"turbulence", 0.5}};
+  g["solvers"] = {{"coherence", {{"max_turn", 10}}},
+                  {"slide", {{"enabled", true}}},
+                  {"interpenetration",
+                   {{"enabled", true}, {"iterations", 16}, {"max_lift", 0.3}, {"max_barb_turn", 30}}},
+                  {"dynamics", dynamics}};
   return g;
 }
 
 // ---------------------------------------------------------------------------
 
-/// The two systems' spacings for a common scale, as the groom stores them.
-std::array<double, 2> spacings(double spacing) {
-  return {round_to(spacing, 0.001), round_to(spacing * kWingSpacingRatio, 0.001)};
-}
-
-void write_groom(const std::string& path, const std::array<double, 2>& spacing) {
+void write_groom(const std::string& path, const Spacings& spacing) {
   std::string error;
-  if (!feathers::write_file_atomically(path, groom(spacing[0], spacing[1]).dump(2) + "\n", error))
+  if (!feathers::write_file_atomically(path, groom(spacing).dump(2) + "\n", error))
+    throw std::runtime_error(error);
+  // The same groom seen up close, on the back and the folded wing.
+  nlohmann::ordered_json close = groom(spacing);
+  close["name"] = "bird_closeup";
+  close["camera"]["look_at"] = {-0.2, 0.22, 0.0};
+  close["camera"]["fov"] = 10;
+  const std::string close_path =
+      (std::filesystem::path(path).parent_path() / "bird_closeup.groom.json").string();
+  if (!feathers::write_file_atomically(close_path, close.dump(2) + "\n", error))
     throw std::runtime_error(error);
 }
 
@@ -978,10 +1026,13 @@ int run(const std::filesystem::path& dir) {
   check_mesh(c.mesh, frames);
 
   const std::vector<Plumage> painted = paint(c.parts, kMapSize);
-  std::vector<glm::vec4> length, density, color;
+  std::vector<glm::vec4> length, density, flight, bare, layer, color;
   for (const Plumage& q : painted) {
-    length.emplace_back(glm::vec3(q.length), 1.0f);
-    density.emplace_back(q.body_density, q.wing_density, q.body_density + q.wing_density, 1.0f);
+    length.emplace_back(q.contour_length, q.flight_length, q.down_length, 1.0f);
+    density.emplace_back(q.contour, q.down, q.tail, 1.0f);
+    flight.emplace_back(q.wing_plus_z, q.wing_minus_z, 0.0f, 1.0f);
+    bare.emplace_back(glm::vec3(q.bare ? 1.0f : 0.0f), 1.0f);
+    layer.emplace_back(glm::vec3(q.contour_layer), 1.0f);
     color.emplace_back(q.color, 1.0f);
   }
 
@@ -991,53 +1042,45 @@ int run(const std::filesystem::path& dir) {
   std::filesystem::create_directories(dir / "maps");
   feathers::write_obj(obj, c.mesh, c.mesh.points);
   feathers::write_pc2(pc2, frames, 1.0f, 1.0f);
-  feathers::TextureMap(kMapSize, kMapSize, length, "length").save((dir / "maps" / "length.exr").string());
-  feathers::TextureMap(kMapSize, kMapSize, density, "density").save((dir / "maps" / "density.exr").string());
-  feathers::TextureMap(kMapSize, kMapSize, color, "color").save((dir / "maps" / "color.exr").string());
+  const auto save = [&](const std::vector<glm::vec4>& texels, const char* name) {
+    feathers::TextureMap(kMapSize, kMapSize, texels, name)
+        .save((dir / "maps" / (std::string(name) + ".exr")).string());
+  };
+  save(length, "length");
+  save(density, "density");
+  save(flight, "flight");
+  save(bare, "bare");
+  save(layer, "layer");
+  save(color, "color");
+  // The flight feathers' bars: the stripes preset's cell simulation with
+  // fewer cells, in the browns of a bird of prey (docs/patterns.md).
+  nlohmann::ordered_json bars =
+      nlohmann::ordered_json::parse(feathers::pattern_preset_json("stripes"));
+  bars["description"] = "dark bars across the vane of the flight feathers (the stripes preset, in browns)";
+  bars["colors"] = {{0.018, 0.015, 0.012}, {0.15, 0.105, 0.07}};
+  bars["stages"][0]["initial"] = {100, 1800};
+  std::filesystem::create_directories(dir / "patterns");
+  std::string error;
+  if (!feathers::write_file_atomically((dir / "patterns" / "flight_bars.json").string(),
+                                       bars.dump(2) + "\n", error))
+    throw std::runtime_error(error);
+  const Spacings spacing;
+  write_groom(groom_path, spacing);
 
-  // A first spacing from the area: about kTargetFeathers in all, the wings'
-  // kWingSpacingRatio closer.
-  const double body_cover = coverage(c.mesh, length, density, 0);
-  const double wing_cover = coverage(c.mesh, length, density, 1);
-  const double r2 = kWingSpacingRatio * kWingSpacingRatio;
-  double spacing = std::sqrt((body_cover + wing_cover / r2) / kTargetFeathers);
-  const std::array<double, 2> first = spacings(spacing);
-  const double estimate = body_cover / (first[0] * first[0]) + wing_cover / (first[1] * first[1]);
-
-  // Then the count the placement gives, on the files as written: it packs
-  // less tightly than the formula, and a follicle's disk reaches through
-  // thin parts (the wings, the tail) to their other side.
-  write_groom(groom_path, first);
+  // What the placement grows from the files as written.
   feathers::Groom g = feathers::read_groom(groom_path);
   const std::unique_ptr<feathers::AnimationCache> cache = feathers::AnimationCache::pc2(obj, pc2);
   if (cache->first_frame() != 1 || cache->last_frame() != kFrames)
     throw std::runtime_error(pc2 + ": does not hold frames 1-" + std::to_string(kFrames));
-  auto placed = [&](const std::array<double, 2>& sp) {
-    std::array<std::size_t, 2> n{};
-    for (std::size_t i = 0; i < 2; ++i) {
-      g.systems[i].spacing_factor = float(sp[i]);
-      n[i] = feathers::place_follicles(cache->rest(), g.systems[i], int(i)).size();
-    }
-    return n;
-  };
-  auto miss = [](const std::array<std::size_t, 2>& n) { return std::fabs(double(n[0] + n[1]) - kTargetFeathers); };
-  std::array<double, 2> best = first;
-  std::array<std::size_t, 2> best_n = placed(first), n = best_n;
-  for (int k = 0; k < 4 && miss(best_n) > 0.01 * kTargetFeathers; ++k) {
-    spacing *= std::sqrt(double(n[0] + n[1]) / kTargetFeathers);
-    n = placed(spacings(spacing));
-    if (miss(n) < miss(best_n)) {
-      best = spacings(spacing);
-      best_n = n;
-    }
-  }
-  write_groom(groom_path, best);
-
   std::cout << "bird: " << c.mesh.points.size() << " vertices, " << c.mesh.polygon_sizes.size() << " polygons, "
-            << c.mesh.triangles.size() << " triangles, " << kFrames << " frames\n"
-            << "feathers: about " << std::lround(estimate) << " from the area at spacing " << first[0] << " / "
-            << first[1] << "; placed " << best_n[0] << " contour + " << best_n[1] << " wing = "
-            << best_n[0] + best_n[1] << " at spacing " << best[0] << " / " << best[1] << "\n";
+            << c.mesh.triangles.size() << " triangles, " << kFrames << " frames\nfeathers:";
+  std::size_t total = 0;
+  for (std::size_t i = 0; i < g.systems.size(); ++i) {
+    const std::size_t n = feathers::place_follicles(cache->rest(), g.systems[i], int(i)).size();
+    std::cout << " " << n << " " << g.systems[i].name << (i + 1 < g.systems.size() ? "," : "");
+    total += n;
+  }
+  std::cout << " (" << total << " in all)\n";
   return 0;
 }
 

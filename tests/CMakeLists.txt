@@ -62,7 +62,7 @@ add_test(NAME cli_ribgen
                  ${PROJECT_SOURCE_DIR})
 
 # The preview (feathers_preview, feather-preview) and the shaders.
-target_link_libraries(test_preview PRIVATE feathers_preview OpenEXR::OpenEXR ZLIB::ZLIB)
+target_link_libraries(test_preview PRIVATE feathers_preview feathers_ribgen OpenEXR::OpenEXR ZLIB::ZLIB)
 # ribgen's shading binding and shadow passes, rendered through the preview.
 target_link_libraries(test_ribgen_shading PRIVATE feathers_preview nlohmann_json::nlohmann_json)
 add_test(NAME cli_feather_preview

@@ -9,7 +9,9 @@
 #include "feathers/preview.h"
 
 #include "dso_support.h"
+#include "feathers/groom.h"
 #include "feathers/output_file.h"
+#include "feathers/ribgen.h"
 
 #include <ImfRgbaFile.h>
 #include <ImfStdIO.h>
@@ -840,6 +842,44 @@ TEST(PreviewGolden, ExampleScene) {
   EXPECT_EQ(st.procedurals, 15u);
   EXPECT_TRUE(st.warnings.empty()) << st.warnings[0];
   check_golden("scene", im);
+}
+
+// The example's look: frame 1 of examples/bird.groom.json, every solver on,
+// as ribgen writes it and the preview renders it at 160 x 120. A change to
+// the groom, a solver, the DSO or the shading that changes how the bird
+// looks shows here, and is accepted with FEATHERS_UPDATE_GOLDEN=1.
+TEST(PreviewGolden, ExampleBird) {
+  const std::string dir = temp_dir("golden_bird");
+  const feathers::Groom groom =
+      feathers::read_groom(std::string(FEATHERS_SOURCE_DIR) + "/examples/bird.groom.json");
+  feathers::RibgenOptions ro;
+  ro.out_dir = dir;
+  ro.archive_searchpath = dir;
+  feathers::Generator gen(groom, ro);
+  if (gen.simulated()) gen.simulate(gen.simulation_start(), 1);
+  const feathers::FrameStats fs = gen.write_frame(1);
+  EXPECT_EQ(fs.cvs_inside_skin_after, 0u);
+  Image im;
+  PreviewStats st;
+  std::string error;
+  ASSERT_TRUE(render(gen.frame_file(1), im, st, error, 160, 120)) << error;
+  EXPECT_EQ(st.procedurals + st.procedurals_culled, fs.procedurals);
+  EXPECT_EQ(st.procedurals_failed, 0u);
+  EXPECT_TRUE(st.warnings.empty()) << st.warnings[0];
+  check_golden("bird", im);
+  // Bare skin shows in few of the bird's pixels.
+  PreviewOptions o;
+  o.procedural_path = dso_folder();
+  o.width = 160;
+  o.height = 120;
+  o.samples = 16;
+  o.skin_check = true;
+  Image check;
+  PreviewStats cs;
+  ASSERT_TRUE(render_preview(gen.frame_file(1), o, check, cs, error)) << error;
+  ASSERT_GT(cs.covered_pixels, 1000u);
+  EXPECT_LT(double(cs.skin_pixels), 0.2 * double(cs.covered_pixels))
+      << cs.skin_pixels << " of " << cs.covered_pixels << " pixels show skin";
 }
 
 TEST(PreviewGolden, ThreeFeathersFromAbove) {
