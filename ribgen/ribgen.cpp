@@ -679,7 +679,10 @@ FrameStats Generator::write_frame(int frame) const {
           st.cvs_inside_skin_before +=
               (long long)count_emitted_inside(f, skins.data(), skins.size(), split(s));
         for (std::size_t k = 0; k < f.poses.size(); ++k) solve_sample(f, index, k);
-        solve_emitted(f, skins.data(), skins.size(), offset_of(f), split(s));
+        // Interpenetration starts from feathers out of the skin as the DSO
+        // grows them, so that its layers are not undone by the last word.
+        if (solvers.interpenetration)
+          solve_emitted(f, skins.data(), skins.size(), offset_of(f), split(s));
         ++index;
       }
   st.seconds_barbs = lap(clock);
