@@ -69,9 +69,11 @@ row "feather_detail Subdivide, barbs/s (static ribbons)" "$(fmt "$dso" 1e-6 1) M
 row "RIB writer, MB/s" "$(fmt "$rib" 1e-6 0)" "printf(\"%g\") $(fmt "$printf_" 1e-6 0) ($(ratio "$rib" "$printf_"))" \
     "faster than printf, and exact"
 for arg in 0 1 2; do
-  label=("solvers off" "default solvers" "every solver on")
+  # The example's own groom turns every solver on.
+  label=("solvers off" "its groom's solvers (every one on)" "every solver on")
   ex=$(value bench_ribgen "BM_RibgenExample/$arg/real_time" s/frame)
-  row "ribgen, example (749 feathers), s/frame, ${label[$arg]}" "$(fmt "$ex" 1 3)" "-" "-"
+  n=$(value bench_ribgen "BM_RibgenExample/$arg/real_time" feathers)
+  row "ribgen, example ($(fmt "$n" 1 0) feathers), s/frame, ${label[$arg]}" "$(fmt "$ex" 1 3)" "-" "-"
 done
 if [ "$quick" != 1 ]; then
   for arg in 0 1 2; do
