@@ -992,7 +992,7 @@ nlohmann::ordered_json groom(const Spacings& sp) {
   g["solvers"] = {{"coherence", {{"max_turn", 10}}},
                   {"slide", {{"enabled", true}}},
                   {"interpenetration",
-                   {{"enabled", true}, {"iterations", 16}, {"max_lift", 0.3}, {"max_barb_turn", 30}}},
+                   {{"enabled", true}, {"iterations", 12}, {"max_lift", 0.3}, {"max_barb_turn", 30}}},
                   {"dynamics", dynamics}};
   return g;
 }
