@@ -671,6 +671,11 @@ FrameStats Generator::write_frame(int frame) const {
   // Every CV the DSO emits for the groomed feathers, inside the skin, then
   // the control barbs solved.
   std::size_t index = 0;
+  // Per feather (all systems in order), with interpenetration on: what its
+  // first emitted solve left inside, and whether interpenetration moved it
+  // since (one it did not move is as that solve left it: not solved again).
+  std::vector<std::size_t> left_inside;
+  std::vector<std::uint8_t> moved;
   if (solvers.barbs && options_.measure) st.cvs_inside_skin_before = 0;
   if (solvers.barbs)
     for (std::size_t s = 0; s < feathers.size(); ++s)
@@ -682,7 +687,8 @@ FrameStats Generator::write_frame(int frame) const {
         // Interpenetration starts from feathers out of the skin as the DSO
         // grows them, so that its layers are not undone by the last word.
         if (solvers.interpenetration)
-          solve_emitted(f, skins.data(), skins.size(), offset_of(f), split(s));
+          left_inside.push_back(
+              solve_emitted(f, skins.data(), skins.size(), offset_of(f), split(s)).inside_after);
         ++index;
       }
   st.seconds_barbs = lap(clock);
@@ -691,8 +697,14 @@ FrameStats Generator::write_frame(int frame) const {
   // counted.
   auto emitted = [&] {
     if (!solvers.barbs) return;
+    std::size_t i = 0;
     for (std::size_t s = 0; s < feathers.size(); ++s)
       for (Feather& f : feathers[s]) {
+        if (i < moved.size() && !moved[i]) {
+          st.cvs_inside_skin_after += left_inside[i++];
+          continue;
+        }
+        ++i;
         const EmittedSolverStats es =
             solve_emitted(f, skins.data(), skins.size(), offset_of(f), split(s));
         st.cvs_inside_skin_after += es.inside_after;
@@ -707,6 +719,7 @@ FrameStats Generator::write_frame(int frame) const {
     for (const auto& system_feathers : feathers)
       all.insert(all.end(), system_feathers.begin(), system_feathers.end());
     InterpenetrationOptions io = default_options(all);
+    if (solvers.interpenetration) moved.assign(all.size(), 0);
     if (solvers.interpenetration_gap > 0.0f) io.gap = solvers.interpenetration_gap;
     io.iterations = solvers.interpenetration_iterations;
     io.sheet_barbs = solvers.interpenetration_sheet_barbs;
@@ -718,6 +731,7 @@ FrameStats Generator::write_frame(int frame) const {
     if (solvers.barbs)
       io.constrain = [&](Feather& f, std::size_t k) {
         const std::size_t i = std::size_t(&f - all.data());
+        moved[i] = 1;
         solve_sample(f, i, k);
         solve_emitted(f, skins.data(), skins.size(), offset_of(f), splits[i] != 0, int(k),
                       io.sheet_barbs);
