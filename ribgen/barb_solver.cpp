@@ -181,12 +181,20 @@ struct ScanCounts {
   std::size_t cvs = 0, inside = 0, queries = 0;
 };
 
-/// One pass over the CVs of an expansion of f alone (`count` says whether
-/// they count toward cvs and inside): finds those inside the skin of their
-/// pose and, when `moves` is given, what they ask of the rachis and the
-/// control barbs to rise `target` outside (times `boost`).
+/// The move that takes a CV inside, whose closest point is h, `amount`
+/// beyond the skin: along the normal there, or, where that normal leads
+/// under the feather (out of a thin part's far face, or down from a part
+/// lying over the feather toward the skin it grows from, where there is no
+/// room), along the feather's skin normal `up`, the way it grows.
+glm::vec3 way_out(const ClosestHit& h, const glm::vec3& up, float amount) {
+  return amount * (glm::dot(h.normal, up) < 0.0f ? up : h.normal);
+}
+
+/// One pass over the CVs of an expansion of f alone: finds those inside the
+/// skin of their pose and, when `moves` is given, what they ask of the
+/// rachis and the control barbs to rise `target` outside (times `boost`).
 void scan(const Feather& f, const Expansion& ex, const SkinQuery* skins, float target, float boost,
-          bool count, ScanCounts& counts, std::vector<PoseMoves>* moves, int only) {
+          ScanCounts& counts, std::vector<PoseMoves>* moves, int only) {
   const int nv = ex.barbs.vertices_per_curve(), nvar = ex.barbs.varying_per_curve();
   const int segments = ex.barbs.segments;
   const BarbRange& range = ex.ranges.at(0);
@@ -203,15 +211,11 @@ void scan(const Feather& f, const Expansion& ex, const SkinQuery* skins, float t
       const ClosestHit h = skin.closest(p, in, hint);
       hint = h.triangle;
       ++counts.queries;
-      if (count) ++counts.cvs;
+      ++counts.cvs;
       if (!in) continue;
-      if (count) ++counts.inside;
+      ++counts.inside;
       if (pm) {
-        // Out the way the feather grows, where the nearest way out leads
-        // under it (through a thin part, or into another shell).
-        const glm::vec3 up = f.poses[k].skin_normal;
-        const glm::vec3 way = glm::dot(h.normal, up) < 0.0f ? up : h.normal;
-        ask(pm->rachis[i - 1], (boost * (target + h.distance)) * way);
+        ask(pm->rachis[i - 1], way_out(h, f.poses[k].skin_normal, boost * (target + h.distance)));
         pm->any = true;
       }
     }
@@ -234,7 +238,7 @@ void scan(const Feather& f, const Expansion& ex, const SkinQuery* skins, float t
       for (int j = 1; j < nv; ++j) {
         const float* q = &P[(c * std::size_t(nv) + std::size_t(j)) * 3];
         const glm::vec3 p(q[0], q[1], q[2]);
-        if (count) ++counts.cvs;
+        ++counts.cvs;
         // Certified by the CV of the same rank on the last barb of the side,
         // or by the last CV of this barb.
         Certifier& cert = column[std::size_t(j)];
@@ -250,17 +254,11 @@ void scan(const Feather& f, const Expansion& ex, const SkinQuery* skins, float t
         hint = h.triangle;
         cert = along = {p, in ? 0.0f : h.distance, h.triangle};
         if (!in) continue;
-        if (count) ++counts.inside;
+        ++counts.inside;
         if (!pm) continue;
         // The control CV of the same rank (of the 4), which carries those beyond it.
         const int rank = segments == 1 ? j : std::clamp((j + 2) / 4, 1, 3);
-        // A CV whose nearest way out leads under the feather (out of a thin
-        // part's far face, or down from a part lying over the feather toward
-        // the skin it grows from, where there is no room) goes out the way
-        // the feather grows instead.
-        const glm::vec3 up = f.poses[k].skin_normal;
-        const bool under = glm::dot(h.normal, up) < 0.0f;
-        const glm::vec3 need = (boost * (target + h.distance)) * (under ? up : h.normal);
+        const glm::vec3 need = way_out(h, f.poses[k].skin_normal, boost * (target + h.distance));
         auto& rise = pm->rise[std::size_t(side)];
         ask(rise[std::size_t(m)][std::size_t(rank - 1)], ((1.0f - w) / norm) * need);
         ask(rise[std::size_t(m + 1)][std::size_t(rank - 1)], (w / norm) * need);
@@ -367,7 +365,7 @@ EmittedSolverStats solve_emitted(Feather& f, const SkinQuery* skins, std::size_t
     // Later rounds ask more, for the barbs that the first rises left inside.
     const float boost = std::min(1.0f + 0.5f * float(round), 3.0f);
     expand_alone(f, split_barbs ? 4 : 1, ex, sparse);
-    scan(f, ex, skins, target, boost, true, counts, want, only);
+    scan(f, ex, skins, target, boost, counts, want, only);
     stats.queries += counts.queries;
     if (round == 0) {
       stats.cvs = counts.cvs;
@@ -389,7 +387,7 @@ std::size_t count_emitted_inside(const Feather& f, const SkinQuery* skins, std::
   Expansion ex;
   ScanCounts counts;
   expand_alone(f, split_barbs ? 4 : 1, ex);
-  scan(f, ex, skins, 0.0f, 1.0f, true, counts, nullptr, -1);
+  scan(f, ex, skins, 0.0f, 1.0f, counts, nullptr, -1);
   return counts.inside;
 }
 

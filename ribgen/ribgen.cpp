@@ -665,9 +665,6 @@ FrameStats Generator::write_frame(int frame) const {
   auto offset_of = [&](const Feather& f) {
     return solvers.skin_offset * bezier_arc_length(f.poses[0].rachis);
   };
-  // The system of each feather, all systems in order.
-  std::vector<std::uint8_t> splits;
-  for (std::size_t s = 0; s < feathers.size(); ++s) splits.insert(splits.end(), feathers[s].size(), split(s) ? 1 : 0);
   // Every CV the DSO emits for the groomed feathers, inside the skin, then
   // the control barbs solved.
   std::size_t index = 0;
@@ -719,6 +716,10 @@ FrameStats Generator::write_frame(int frame) const {
     for (const auto& system_feathers : feathers)
       all.insert(all.end(), system_feathers.begin(), system_feathers.end());
     InterpenetrationOptions io = default_options(all);
+    // Per feather of `all`: its system's split (for the constrain below).
+    std::vector<std::uint8_t> splits;
+    for (std::size_t s = 0; s < feathers.size(); ++s)
+      splits.insert(splits.end(), feathers[s].size(), split(s) ? 1 : 0);
     if (solvers.interpenetration) moved.assign(all.size(), 0);
     if (solvers.interpenetration_gap > 0.0f) io.gap = solvers.interpenetration_gap;
     io.iterations = solvers.interpenetration_iterations;
