@@ -9,6 +9,7 @@
 #include "feathers/preview.h"
 
 #include "dso_support.h"
+#include "golden_support.h"
 #include "feathers/groom.h"
 #include "feathers/output_file.h"
 #include "feathers/ribgen.h"
@@ -839,17 +840,12 @@ TEST(PreviewImage, ExrRoundTripsAtHalfPrecision) {
 // ---------------------------------------------------------------------------
 // Golden images
 
-bool update_requested() {
-  const char* v = std::getenv("FEATHERS_UPDATE_GOLDEN");
-  return v && std::string(v) == "1";
-}
-
 /// Compares image with tests/golden/preview/<name>.exr (or writes it).
 void check_golden(const std::string& name, const Image& image) {
   const std::string path = std::string(FEATHERS_GOLDEN_DIR) + "/preview/" + name + ".exr";
   std::string data, error;
   ASSERT_TRUE(encode_exr(image, data, error)) << error;
-  if (update_requested()) {
+  if (golden::update_requested()) {
     ASSERT_TRUE(feathers::write_file_atomically(path, data, error)) << error;
     std::printf("[ golden   ] wrote %s (FEATHERS_UPDATE_GOLDEN=1)\n", path.c_str());
     return;

@@ -12,6 +12,8 @@
 #include "feathers/rib_reader.h"
 #include "feathers/ribgen.h"
 
+#include "golden_support.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -89,8 +91,7 @@ void check_tiny_golden(const RibgenOptions& options, const std::string& folder,
   write(gen, {1, 2});
   const fs::path out = options.out_dir;
   const fs::path golden = fs::path(FEATHERS_GOLDEN_DIR) / folder;
-  const bool update = std::getenv("FEATHERS_UPDATE_GOLDEN") &&
-                      std::string(std::getenv("FEATHERS_UPDATE_GOLDEN")) == "1";
+  const bool update = golden::update_requested();
   std::vector<std::string> names = files_in(out);
   if (archives_only)  // the frames themselves are the classic golden's
     names.erase(std::remove_if(names.begin(), names.end(),
@@ -104,10 +105,11 @@ void check_tiny_golden(const RibgenOptions& options, const std::string& folder,
   }
   ASSERT_EQ(names, files_in(golden)) << "the files written differ from " << golden;
   for (const auto& n : names) {
-    if (read(out / n) == read(golden / n)) continue;
-    const std::string cmd = "diff -u '" + (golden / n).string() + "' '" + (out / n).string() + "'";
-    ADD_FAILURE() << n << " differs from its golden file (FEATHERS_UPDATE_GOLDEN=1 rewrites it):";
-    (void)std::system(cmd.c_str());
+    const std::string want = read(golden / n), got = read(out / n);
+    if (got == want) continue;
+    ADD_FAILURE() << n << " differs from its golden file (FEATHERS_UPDATE_GOLDEN=1 rewrites it):\n"
+                  << golden::unified_diff(golden::text_rows(want), golden::text_rows(got),
+                                          (golden / n).string(), (out / n).string());
   }
 }
 
