@@ -16,18 +16,18 @@ target_link_libraries(bench_bezier PRIVATE feathers_core feathers_warnings bench
 # bench_ribgen: seconds and bytes per frame for the example creature and for
 # 10,000 feathers on a 100,000-triangle mesh.
 add_executable(bench_ribgen bench_ribgen.cpp)
-target_link_libraries(bench_ribgen PRIVATE feathers_ribgen feathers_warnings benchmark::benchmark)
+target_link_libraries(bench_ribgen PRIVATE feathers_frames feathers_warnings benchmark::benchmark)
 target_compile_definitions(bench_ribgen PRIVATE FEATHERS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # bench_skin: SkinQuery build and refit of a 100,000-triangle sphere, and
 # closest-point queries per second.
 add_executable(bench_skin bench_skin.cpp)
-target_link_libraries(bench_skin PRIVATE feathers_ribgen feathers_warnings benchmark::benchmark)
+target_link_libraries(bench_skin PRIVATE feathers_frames feathers_warnings benchmark::benchmark)
 
 # bench_interpenetration: seconds per resolve_interpenetration of 10,000
 # feathers on a sphere.
 add_executable(bench_interpenetration bench_interpenetration.cpp)
-target_link_libraries(bench_interpenetration PRIVATE feathers_ribgen feathers_warnings benchmark::benchmark)
+target_link_libraries(bench_interpenetration PRIVATE feathers_frames feathers_warnings benchmark::benchmark)
 
 # bench_pattern: one pigmentation-pattern simulation ending with 5,000 cells,
 # colour lookups per barb point (raster, kd-tree, and a brute-force baseline)
@@ -39,4 +39,4 @@ target_link_libraries(bench_pattern PRIVATE feathers_pattern feathers_warnings b
 # bench_rib_writer: RibWriter's megabytes per second against snprintf("%g"),
 # and in each encoding (ASCII, binary, gzip).
 add_executable(bench_rib_writer bench_rib_writer.cpp)
-target_link_libraries(bench_rib_writer PRIVATE feathers_ribgen feathers_warnings benchmark::benchmark)
+target_link_libraries(bench_rib_writer PRIVATE feathers_frames feathers_warnings benchmark::benchmark)

@@ -1,7 +1,7 @@
 // Cubic Bezier evaluation: De Casteljau's algorithm against the Bernstein
 // form, on the same curves and parameters. The DSO's kernel uses the
 // Bernstein form; this measures whether that choice still pays.
-#include "feathers/bezier.h"
+#include "feathers/core/bezier.h"
 
 #include <benchmark/benchmark.h>
 

@@ -4,8 +4,8 @@
 // default_options(). Reports seconds per solve, the close probes before and
 // after, and (once, outside the timing) the piercing barb segments before and
 // after (count_close_pairs).
-#include "feathers/interpenetration.h"
-#include "feathers/vane.h"
+#include "feathers/core/vane.h"
+#include "feathers/solvers/interpenetration.h"
 
 #include <benchmark/benchmark.h>
 

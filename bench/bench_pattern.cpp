@@ -4,7 +4,7 @@
 // against a brute-force scan of the same pattern on the same points. Run it
 // pinned to one core:
 //   taskset -c 1 bench/bench_pattern
-#include "feathers/pattern.h"
+#include "feathers/pattern/pattern.h"
 
 #include <benchmark/benchmark.h>
 

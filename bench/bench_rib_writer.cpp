@@ -4,8 +4,8 @@
 // the same run. Reports megabytes of RIB text per second; and the same
 // array in each encoding (ASCII, binary, either gzip-compressed), in
 // megabytes of the ASCII text's worth per second, so that the four compare.
-#include "feathers/output_file.h"
-#include "feathers/rib_writer.h"
+#include "feathers/core/rib_writer.h"
+#include "feathers/io/output_file.h"
 
 #include <benchmark/benchmark.h>
 

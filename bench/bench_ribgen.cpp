@@ -5,9 +5,9 @@
 // Generator::write_frame is timed, files and all, into a temporary
 // folder; follicle placement and a first frame happen once, outside the
 // timing.
-#include "feathers/cache.h"
-#include "feathers/groom.h"
-#include "feathers/ribgen.h"
+#include "feathers/frames/generator.h"
+#include "feathers/io/cache.h"
+#include "feathers/io/groom.h"
 
 #include <benchmark/benchmark.h>
 

@@ -2,7 +2,7 @@
 // (fresh, or refittable), refitting it to the next frame (or rebuilding it
 // through refit()), and closest-point queries per second, beside a brute
 // force over every triangle on the same points.
-#include "feathers/skin_query.h"
+#include "feathers/solvers/skin_query.h"
 
 #include <benchmark/benchmark.h>
 

@@ -19,13 +19,13 @@
 // page faults per iteration: memory the allocator handed back to the system
 // and that the next iteration faults in again). After the table, each
 // benchmark's barb rate is printed with its ratio to the baseline's.
-#include "feathers/expand.h"
-#include "feathers/pattern.h"
-#include "feathers/pattern_shape.h"
-#include "feathers/payload.h"
-#include "feathers/procedural_host.h"
-#include "feathers/ri_stub.h"
-#include "feathers/vane.h"
+#include "feathers/core/expand.h"
+#include "feathers/core/payload.h"
+#include "feathers/core/vane.h"
+#include "feathers/pattern/pattern.h"
+#include "feathers/pattern/shape.h"
+#include "feathers/ri/procedural_host.h"
+#include "feathers/ri/ri_stub.h"
 
 #include <benchmark/benchmark.h>
 #include <glm/geometric.hpp>

@@ -9,15 +9,20 @@ set(FEATHERS_INSTALL_PROCEDURALDIR ${CMAKE_INSTALL_LIBDIR}/feathers)
 
 install(TARGETS feather_detail
         LIBRARY DESTINATION ${FEATHERS_INSTALL_PROCEDURALDIR})
-install(TARGETS feathers_core feathers_ri feathers_ribgen feathers_pattern feathers_pattern_tools
-                feathers_warnings
+install(TARGETS feathers_core feathers_ri feathers_pattern feathers_pattern_tools feathers_io
+                feathers_solvers feathers_frames feathers_warnings
         EXPORT feathersTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS feather-bake ribgen RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/feathers
-        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The headers of the exported libraries, and the DSO's C interface; not the
+# preview's or the RunProgram helper's, whose libraries are not exported.
+foreach(layer core ri pattern io solvers frames)
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/feathers/${layer}
+          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/feathers)
+endforeach()
+install(FILES ${PROJECT_SOURCE_DIR}/include/feathers/dso/feather_detail.h
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/feathers/dso)
 install(FILES ${PROJECT_SOURCE_DIR}/examples/scene.rib
         DESTINATION ${CMAKE_INSTALL_DATADIR}/feathers/examples)
 

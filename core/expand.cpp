@@ -1,4 +1,4 @@
-#include "feathers/expand.h"
+#include "feathers/core/expand.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
-#include "feathers/feather.h"
+#include "feathers/core/feather.h"
 
-#include "feathers/expand.h"
+#include "feathers/core/expand.h"
 
 #include <cmath>
 

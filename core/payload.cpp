@@ -1,7 +1,7 @@
-#include "feathers/payload.h"
+#include "feathers/core/payload.h"
 
-#include "feathers/expand.h"
-#include "feathers/numbers.h"
+#include "feathers/core/expand.h"
+#include "feathers/core/numbers.h"
 
 #include <algorithm>
 #include <charconv>

@@ -1,6 +1,6 @@
-#include "feathers/rib_writer.h"
+#include "feathers/core/rib_writer.h"
 
-#include "feathers/numbers.h"
+#include "feathers/core/numbers.h"
 
 #include <cstring>
 

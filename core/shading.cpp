@@ -1,4 +1,4 @@
-#include "feathers/shading.h"
+#include "feathers/core/shading.h"
 
 #include <glm/geometric.hpp>
 

@@ -1,6 +1,6 @@
-#include "feathers/vane.h"
+#include "feathers/core/vane.h"
 
-#include "feathers/frame.h"
+#include "feathers/core/frame.h"
 
 #include <cmath>
 

@@ -12,9 +12,9 @@
 //
 // Every entry point catches every exception: a bad feather renders nothing
 // and the renderer goes on. The work itself is procedural.h's.
-#include "feathers/feather_detail.h"
+#include "feathers/dso/feather_detail.h"
 
-#include "feathers/procedural.h"
+#include "feathers/dso/procedural.h"
 
 #include <cstdio>
 #include <cstring>

@@ -1,12 +1,12 @@
 // The expansion that feather_detail's entry points and feather-runprogram
 // share: decode once, then grow and emit through Ri for any detail.
-#include "feathers/procedural.h"
+#include "feathers/dso/procedural.h"
 
-#include "feathers/expand.h"
-#include "feathers/pattern.h"
-#include "feathers/payload.h"
-#include "feathers/scratch.h"
-#include "feathers/shading.h"
+#include "feathers/core/expand.h"
+#include "feathers/core/payload.h"
+#include "feathers/core/scratch.h"
+#include "feathers/core/shading.h"
+#include "feathers/pattern/pattern.h"
 
 #include <cstring>
 #include <exception>

@@ -35,14 +35,14 @@
 // layer.exr), so that where kinds meet the flight feathers lie over the
 // body's feathers and the wing's coverts over the flight feathers' roots.
 // Every solver is on.
-#include "feathers/cache.h"
-#include "feathers/groom.h"
-#include "feathers/mesh.h"
-#include "feathers/output_file.h"
-#include "feathers/pattern_tools.h"
-#include "feathers/placement.h"
-#include "feathers/texture_map.h"
-#include "feathers/version.h"
+#include "feathers/core/version.h"
+#include "feathers/io/cache.h"
+#include "feathers/io/groom.h"
+#include "feathers/io/mesh.h"
+#include "feathers/io/output_file.h"
+#include "feathers/io/texture_map.h"
+#include "feathers/pattern/tools.h"
+#include "feathers/solvers/placement.h"
 
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>

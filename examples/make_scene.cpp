@@ -6,11 +6,11 @@
 //
 // The scene is committed; a test checks that this program still writes it
 // byte for byte.
-#include "feathers/expand.h"
-#include "feathers/output_file.h"
-#include "feathers/payload.h"
-#include "feathers/rib_writer.h"
-#include "feathers/vane.h"
+#include "feathers/core/expand.h"
+#include "feathers/core/payload.h"
+#include "feathers/core/rib_writer.h"
+#include "feathers/core/vane.h"
+#include "feathers/io/output_file.h"
 
 #include <glm/geometric.hpp>
 

@@ -22,13 +22,13 @@ endfunction()
 
 feathers_add_fuzzer(fuzz_payload feathers_core)
 feathers_add_fuzzer(fuzz_pattern feathers_pattern)
-feathers_add_fuzzer(fuzz_rib feathers_ribgen)
-feathers_add_fuzzer(fuzz_rib_binary feathers_ribgen)
-feathers_add_fuzzer(fuzz_rib_gzip feathers_ribgen)
-feathers_add_fuzzer(fuzz_obj feathers_ribgen)
-feathers_add_fuzzer(fuzz_pc2 feathers_ribgen)
-feathers_add_fuzzer(fuzz_groom feathers_ribgen)
-feathers_add_fuzzer(fuzz_exr feathers_ribgen)
+feathers_add_fuzzer(fuzz_rib feathers_io)
+feathers_add_fuzzer(fuzz_rib_binary feathers_io)
+feathers_add_fuzzer(fuzz_rib_gzip feathers_io)
+feathers_add_fuzzer(fuzz_obj feathers_io)
+feathers_add_fuzzer(fuzz_pc2 feathers_io)
+feathers_add_fuzzer(fuzz_groom feathers_io)
+feathers_add_fuzzer(fuzz_exr feathers_io)
 
 # The whole ConvertParameters + Subdivide path, through the built DSO loaded
 # with dlopen under the stub Ri layer, as a renderer loads it: the fuzzer

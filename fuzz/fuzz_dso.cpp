@@ -6,8 +6,8 @@
 // tokens, finiteness and nesting), the same through Subdivide2.
 #include <string>
 
-#include "feathers/procedural_host.h"
-#include "feathers/ri_stub.h"
+#include "feathers/ri/procedural_host.h"
+#include "feathers/ri/ri_stub.h"
 #include "fuzz_support.h"
 
 namespace {

@@ -4,7 +4,7 @@
 #include <cstdlib>
 #include <glm/vec2.hpp>
 
-#include "feathers/texture_map.h"
+#include "feathers/io/texture_map.h"
 #include "fuzz_support.h"
 
 // A header may claim up to the limit's texels, and the map is allocated

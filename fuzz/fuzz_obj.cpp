@@ -1,6 +1,6 @@
 // The OBJ reader: any bytes give a mesh or an InputError, never a crash or
 // another exception; an accepted mesh's indices are all in range.
-#include "feathers/cache.h"
+#include "feathers/io/cache.h"
 #include "fuzz_support.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

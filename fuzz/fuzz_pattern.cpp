@@ -2,7 +2,7 @@
 // and a decoded pattern re-encodes to bytes that decode again.
 #include <string_view>
 
-#include "feathers/pattern.h"
+#include "feathers/pattern/pattern.h"
 #include "fuzz_support.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -3,8 +3,8 @@
 // the same bytes.
 #include <string_view>
 
-#include "feathers/feather.h"
-#include "feathers/payload.h"
+#include "feathers/core/feather.h"
+#include "feathers/core/payload.h"
 #include "fuzz_support.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -4,7 +4,7 @@
 #include <cstring>
 #include <memory>
 
-#include "feathers/cache.h"
+#include "feathers/io/cache.h"
 #include "fuzz_support.h"
 
 namespace {

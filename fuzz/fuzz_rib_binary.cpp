@@ -3,7 +3,7 @@
 // byte (or line), never a crash, a hang or more memory than the limit.
 #include <string_view>
 
-#include "feathers/rib_reader.h"
+#include "feathers/io/rib_reader.h"
 #include "fuzz_support.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

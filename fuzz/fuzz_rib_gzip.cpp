@@ -5,7 +5,7 @@
 #include <string>
 #include <string_view>
 
-#include "feathers/rib_reader.h"
+#include "feathers/io/rib_reader.h"
 #include "fuzz_support.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -7,7 +7,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "feathers/runprogram.h"
+#include "feathers/runprogram/runprogram.h"
 #include "fuzz_support.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -12,18 +12,14 @@ set_target_properties(feathers_pattern PROPERTIES
   EXPORT_NAME pattern
   OUTPUT_NAME feathers_pattern)
 
-# feathers_pattern_tools: parameter files (JSON), presets, the feather-space
-# image (OpenEXR) and safe output, for ribgen and feather-pattern.
+# feathers_pattern_tools: parameter files (JSON), presets and the
+# feather-space image (OpenEXR), written through feathers_io's safe output;
+# for the frames (ribgen) and feather-pattern. It sits above feathers_io,
+# where feathers_pattern sits below the DSO.
 add_library(feathers_pattern_tools STATIC tools.cpp)
 add_library(feathers::pattern_tools ALIAS feathers_pattern_tools)
 target_link_libraries(feathers_pattern_tools PUBLIC feathers_pattern
-                      PRIVATE feathers_ribgen feathers_warnings OpenEXR::OpenEXR
+                      PRIVATE feathers_io feathers_warnings OpenEXR::OpenEXR
                               nlohmann_json::nlohmann_json)
 set_target_properties(feathers_pattern_tools PROPERTIES EXPORT_NAME pattern_tools)
 
-add_executable(feather-pattern feather_pattern_main.cpp)
-target_link_libraries(feather-pattern PRIVATE feathers_pattern_tools CLI11::CLI11 feathers_warnings)
-set_target_properties(feather-pattern PROPERTIES
-  RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin
-  INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
-install(TARGETS feather-pattern RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

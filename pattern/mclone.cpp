@@ -1,4 +1,4 @@
-#include "feathers/pattern_mclone.h"
+#include "feathers/pattern/mclone.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
-#include "feathers/pattern.h"
+#include "feathers/pattern/pattern.h"
 
-#include "feathers/hash.h"
+#include "feathers/core/hash.h"
 
 #include <algorithm>
 #include <cmath>

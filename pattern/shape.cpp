@@ -1,4 +1,4 @@
-#include "feathers/pattern_shape.h"
+#include "feathers/pattern/shape.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
-#include "feathers/pattern_tools.h"
+#include "feathers/pattern/tools.h"
 
-#include "feathers/output_file.h"
+#include "feathers/io/output_file.h"
 
 #include <ImfHeader.h>
 #include <ImfRgbaFile.h>

@@ -1,6 +1,6 @@
 // Image output of the preview: OpenEXR (half RGBA) and PNG (8-bit RGBA,
 // zlib-compressed).
-#include "feathers/preview.h"
+#include "feathers/preview/preview.h"
 
 #include <ImfHeader.h>
 #include <ImfRgbaFile.h>

@@ -1,4 +1,4 @@
-#include "feathers/preview_raster.h"
+#include "feathers/preview/raster.h"
 
 #include <algorithm>
 #include <atomic>

@@ -1,14 +1,14 @@
 // The preview's reading of RIB: graphics state, camera, lights, archives and
 // procedurals, and the geometry turned into shaded raster triangles.
-#include "feathers/preview.h"
+#include "feathers/preview/preview.h"
 
-#include "feathers/output_file.h"
-#include "feathers/procedural2_request.h"
-#include "feathers/procedural_host.h"
-#include "feathers/ri_stub.h"
-#include "feathers/rib_reader.h"
-#include "feathers/shading.h"
-#include "feathers/texture_map.h"
+#include "feathers/core/shading.h"
+#include "feathers/io/output_file.h"
+#include "feathers/io/procedural2_request.h"
+#include "feathers/io/rib_reader.h"
+#include "feathers/io/texture_map.h"
+#include "feathers/ri/procedural_host.h"
+#include "feathers/ri/ri_stub.h"
 
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>

@@ -4,7 +4,7 @@
 set(FEATHERS_PYTHON_DIR ${PROJECT_BINARY_DIR}/python/feathers)
 
 pybind11_add_module(feathers_python MODULE module.cpp)
-target_link_libraries(feathers_python PRIVATE feathers_ribgen feathers_pattern feathers_warnings)
+target_link_libraries(feathers_python PRIVATE feathers_frames feathers_pattern feathers_warnings)
 file(RELATIVE_PATH feathers_python_to_lib
      ${CMAKE_INSTALL_PREFIX}/${FEATHERS_PYTHON_INSTALL_DIR}/feathers
      ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR})

@@ -5,20 +5,21 @@
 // ValueError with the message the C++ tools print; errors writing files as
 // OSError. Long work (expanding, placing follicles, writing frames, baking)
 // runs with the GIL released.
-#include "feathers/bake.h"
-#include "feathers/expand.h"
-#include "feathers/frame_range.h"
-#include "feathers/groom.h"
-#include "feathers/input_error.h"
-#include "feathers/output_file.h"
-#include "feathers/pattern.h"
-#include "feathers/payload.h"
-#include "feathers/placement.h"
-#include "feathers/ri.h"
-#include "feathers/rib_reader.h"
-#include "feathers/rib_writer.h"
-#include "feathers/ribgen.h"
-#include "feathers/version.h"
+#include "feathers/core/expand.h"
+#include "feathers/core/input_error.h"
+#include "feathers/core/payload.h"
+#include "feathers/core/rib_writer.h"
+#include "feathers/core/version.h"
+#include "feathers/frames/bake.h"
+#include "feathers/frames/frames.h"
+#include "feathers/frames/generator.h"
+#include "feathers/io/frame_range.h"
+#include "feathers/io/groom.h"
+#include "feathers/io/output_file.h"
+#include "feathers/io/rib_reader.h"
+#include "feathers/pattern/pattern.h"
+#include "feathers/ri/ri.h"
+#include "feathers/solvers/placement.h"
 
 #include <pybind11/functional.h>
 #include <pybind11/numpy.h>

@@ -1,4 +1,4 @@
-#include "feathers/procedural_host.h"
+#include "feathers/ri/procedural_host.h"
 
 #include <dlfcn.h>
 #include <sys/stat.h>

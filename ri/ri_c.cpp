@@ -1,6 +1,6 @@
 // The Ri* C entry points of the stub layer: each forwards to the calling
 // thread's current Target, and is ignored when there is none.
-#include "feathers/ri_stub.h"
+#include "feathers/ri/ri_stub.h"
 
 using feathers::ri::current;
 

@@ -1,6 +1,6 @@
-#include "feathers/ri_stub.h"
+#include "feathers/ri/ri_stub.h"
 
-#include "feathers/hash.h"
+#include "feathers/core/hash.h"
 
 #include <cmath>
 #include <cstring>

@@ -1,6 +1,6 @@
-#include "feathers/runprogram.h"
+#include "feathers/runprogram/runprogram.h"
 
-#include "feathers/ri_stub.h"
+#include "feathers/ri/ri_stub.h"
 
 #include <charconv>
 #include <cstring>

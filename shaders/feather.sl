@@ -4,7 +4,7 @@
  *
  * After Hanson and Bruderlin's fur shader and Goldman's fake fur. The same
  * model, with the same names and defaults, is feathers::shading in C++
- * (include/feathers/shading.h), which the preview renders with and the
+ * (include/feathers/core/shading.h), which the preview renders with and the
  * tests check by hand; docs/shading.md gives the equations.
  *
  * Primitive variables it reads (feather_detail emits them):

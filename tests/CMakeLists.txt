@@ -10,7 +10,7 @@ foreach(src ${FEATHERS_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${name} PRIVATE feathers_ribgen feathers_ri feathers_core
+  target_link_libraries(${name} PRIVATE feathers_frames feathers_ri feathers_core
                         feathers_warnings GTest::gtest GTest::gtest_main Threads::Threads
                         ${CMAKE_DL_LIBS})
   target_compile_definitions(${name} PRIVATE
@@ -22,9 +22,13 @@ foreach(src ${FEATHERS_TEST_SOURCES})
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
                        PROPERTIES ENVIRONMENT "FEATHERS_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endforeach()
-target_link_libraries(test_placement PRIVATE feathers_ribgen)
-target_link_libraries(test_texture_map PRIVATE feathers_ribgen OpenEXR::OpenEXR)
-target_link_libraries(test_groom PRIVATE feathers_ribgen nlohmann_json::nlohmann_json)
+target_link_libraries(test_placement PRIVATE feathers_frames)
+target_link_libraries(test_texture_map PRIVATE feathers_frames OpenEXR::OpenEXR)
+target_link_libraries(test_groom PRIVATE feathers_frames nlohmann_json::nlohmann_json)
+
+# Includes and links go one way down the layers (docs/architecture.md).
+add_test(NAME layers
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers/check_layers.sh ${PROJECT_SOURCE_DIR})
 
 # The public C headers must be valid C.
 add_executable(test_c_headers test_c_headers.c)
@@ -62,7 +66,7 @@ add_test(NAME cli_ribgen
                  ${PROJECT_SOURCE_DIR})
 
 # The preview (feathers_preview, feather-preview) and the shaders.
-target_link_libraries(test_preview PRIVATE feathers_preview feathers_ribgen OpenEXR::OpenEXR ZLIB::ZLIB)
+target_link_libraries(test_preview PRIVATE feathers_preview feathers_frames OpenEXR::OpenEXR ZLIB::ZLIB)
 # ribgen's shading binding and shadow passes, rendered through the preview.
 target_link_libraries(test_ribgen_shading PRIVATE feathers_preview nlohmann_json::nlohmann_json)
 add_test(NAME cli_feather_preview

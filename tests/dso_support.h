@@ -4,8 +4,8 @@
 // the process's standard error (where the DSO reports bad payloads).
 #pragma once
 
-#include "feathers/procedural_host.h"
-#include "feathers/ri_stub.h"
+#include "feathers/ri/procedural_host.h"
+#include "feathers/ri/ri_stub.h"
 
 #include <unistd.h>
 

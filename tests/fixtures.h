@@ -5,10 +5,10 @@
 // with every standard library (std::uniform_real_distribution does not).
 #pragma once
 
-#include "feathers/bezier.h"
-#include "feathers/expand.h"
-#include "feathers/feather.h"
-#include "feathers/vane.h"
+#include "feathers/core/bezier.h"
+#include "feathers/core/expand.h"
+#include "feathers/core/feather.h"
+#include "feathers/core/vane.h"
 
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>

@@ -3,9 +3,9 @@
 // parameter and barb parameter, so that a barb's colour changes along it.
 #pragma once
 
-#include "feathers/pattern.h"
-#include "feathers/pattern_shape.h"
-#include "feathers/vane.h"
+#include "feathers/core/vane.h"
+#include "feathers/pattern/pattern.h"
+#include "feathers/pattern/shape.h"
 
 #include <cstdio>
 #include <string>

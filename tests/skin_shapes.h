@@ -3,7 +3,7 @@
 // triangles, in double precision.
 #pragma once
 
-#include "feathers/mesh.h"
+#include "feathers/io/mesh.h"
 
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>

@@ -1,8 +1,8 @@
 // The barb solver keeps control barbs out of the skin, checked against brute
 // force signed distance over every triangle.
-#include "feathers/barb_solver.h"
+#include "feathers/solvers/barb_solver.h"
 
-#include "feathers/expand.h"
+#include "feathers/core/expand.h"
 
 #include "fixtures.h"
 #include "skin_shapes.h"

@@ -1,6 +1,6 @@
 // Cubic Bezier evaluation, derivative, split, bounds and arc length against
 // plain double-precision references.
-#include "feathers/bezier.h"
+#include "feathers/core/bezier.h"
 
 #include "fixtures.h"
 

@@ -4,8 +4,8 @@
  * Each comparison sits inside sizeof, which never evaluates its operand, so
  * the functions are type-checked (comparing distinct pointer types is a
  * diagnostic) without being referenced at link time. */
-#include "feathers/feather_detail.h"
-#include "feathers/ri.h"
+#include "feathers/dso/feather_detail.h"
+#include "feathers/ri/ri.h"
 
 #include <stddef.h>
 

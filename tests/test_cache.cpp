@@ -23,8 +23,8 @@
 #include <thread>
 #include <vector>
 
-#include "feathers/cache.h"
-#include "feathers/mesh.h"
+#include "feathers/io/cache.h"
+#include "feathers/io/mesh.h"
 
 namespace feathers {
 namespace {

@@ -8,11 +8,11 @@
 #include "fixtures.h"
 #include "pattern_fixture.h"
 
-#include "feathers/expand.h"
-#include "feathers/feather.h"
-#include "feathers/pattern.h"
-#include "feathers/payload.h"
-#include "feathers/vane.h"
+#include "feathers/core/expand.h"
+#include "feathers/core/feather.h"
+#include "feathers/core/payload.h"
+#include "feathers/core/vane.h"
+#include "feathers/pattern/pattern.h"
 
 #include <gtest/gtest.h>
 

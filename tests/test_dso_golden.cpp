@@ -12,14 +12,14 @@
 #include "golden_support.h"
 #include "pattern_fixture.h"
 
-#include "feathers/bezier.h"
-#include "feathers/expand.h"
-#include "feathers/feather.h"
-#include "feathers/frame.h"
-#include "feathers/pattern.h"
-#include "feathers/payload.h"
-#include "feathers/rib_writer.h"
-#include "feathers/vane.h"
+#include "feathers/core/bezier.h"
+#include "feathers/core/expand.h"
+#include "feathers/core/feather.h"
+#include "feathers/core/frame.h"
+#include "feathers/core/payload.h"
+#include "feathers/core/rib_writer.h"
+#include "feathers/core/vane.h"
+#include "feathers/pattern/pattern.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

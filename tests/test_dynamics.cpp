@@ -1,8 +1,9 @@
 // Rachis dynamics: settling, energy, determinism, stiffness, jerks, wind,
 // the state cache and its errors, and the temporal-coherence helpers.
-#include "feathers/dynamics.h"
-#include "feathers/frame.h"
-#include "feathers/input_error.h"
+#include "feathers/core/frame.h"
+#include "feathers/core/input_error.h"
+#include "feathers/frames/dynamics_cache.h"
+#include "feathers/solvers/dynamics.h"
 
 #include <gtest/gtest.h>
 
@@ -440,8 +441,8 @@ TEST(DynamicsCache, SaveLoadRoundTripAndContinuation) {
   RachisDynamics a = simulated(12);
   a.set_frame(1012);
   const std::string path = temp_path("round_trip");
-  a.save(path);
-  RachisDynamics b = RachisDynamics::load(path);
+  save_dynamics(a, path);
+  RachisDynamics b = load_dynamics(path);
   EXPECT_EQ(b.frame(), 1012);
   EXPECT_EQ(b.time(), a.time());
   EXPECT_EQ(b.settings().seed, 99u);
@@ -465,7 +466,7 @@ TEST(DynamicsCache, SaveLoadRoundTripAndContinuation) {
   EXPECT_EQ(b.frame(), 1020);
   // Saving again writes the same bytes.
   const std::string again = temp_path("round_trip_again");
-  RachisDynamics::load(path).save(again);
+  save_dynamics(load_dynamics(path), again);
   EXPECT_EQ(read_all(path), read_all(again));
   std::remove(path.c_str());
   std::remove(again.c_str());
@@ -473,8 +474,8 @@ TEST(DynamicsCache, SaveLoadRoundTripAndContinuation) {
 
 TEST(DynamicsCache, EmptyStateRoundTrips) {
   const std::string path = temp_path("empty");
-  RachisDynamics().save(path);
-  const RachisDynamics d = RachisDynamics::load(path);
+  save_dynamics(RachisDynamics(), path);
+  const RachisDynamics d = load_dynamics(path);
   EXPECT_EQ(d.size(), 0u);
   EXPECT_EQ(read_all(path).size(), kHeaderBytes + 8);
   std::remove(path.c_str());
@@ -482,7 +483,7 @@ TEST(DynamicsCache, EmptyStateRoundTrips) {
 
 void expect_load_error(const std::string& path, const std::string& what) {
   try {
-    RachisDynamics::load(path);
+    load_dynamics(path);
     ADD_FAILURE() << "no error for " << what;
   } catch (const InputError& e) {
     const std::string m = e.what();
@@ -493,7 +494,7 @@ void expect_load_error(const std::string& path, const std::string& what) {
 
 TEST(DynamicsCache, EveryCorruptFileError) {
   const std::string good_path = temp_path("good");
-  simulated(5).save(good_path);
+  save_dynamics(simulated(5), good_path);
   const std::string good = read_all(good_path);
   ASSERT_GT(good.size(), kHeaderBytes + 8);
   const std::string path = temp_path("bad");
@@ -565,7 +566,7 @@ TEST(DynamicsCache, EveryCorruptFileError) {
 TEST(DynamicsCache, SaveNamesTheFileOnFailure) {
   const std::string path = std::string(FEATHERS_BINARY_DIR) + "/no/such/folder/state.bin";
   try {
-    RachisDynamics().save(path);
+    save_dynamics(RachisDynamics(), path);
     FAIL();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("no/such/folder"), std::string::npos) << e.what();

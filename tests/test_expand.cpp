@@ -1,9 +1,9 @@
 // The render-time expansion: bounds contain everything at every detail, the
 // level of detail is continuous, barbs are attached and reproduce the
 // control barbs, and the output layout is the documented one.
-#include "feathers/expand.h"
+#include "feathers/core/expand.h"
 
-#include "feathers/ri.h"
+#include "feathers/ri/ri.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "feathers/farm.h"
-#include "feathers/groom.h"
-#include "feathers/input_error.h"
+#include "feathers/core/input_error.h"
+#include "feathers/frames/farm.h"
+#include "feathers/io/groom.h"
 #include "golden_support.h"
 
 namespace {

@@ -1,5 +1,5 @@
 // Rotation-minimising frames along a rachis.
-#include "feathers/frame.h"
+#include "feathers/core/frame.h"
 
 #include "fixtures.h"
 

@@ -1,5 +1,5 @@
 // Frame ranges as studios type them.
-#include "feathers/frame_range.h"
+#include "feathers/io/frame_range.h"
 
 #include <gtest/gtest.h>
 

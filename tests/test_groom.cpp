@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "feathers/groom.h"
+#include "feathers/io/groom.h"
 
 namespace feathers {
 namespace {

@@ -1,7 +1,7 @@
 // Growing a feather from grooming attributes in a skin frame.
-#include "feathers/expand.h"
-#include "feathers/frame.h"
-#include "feathers/grooming.h"
+#include "feathers/core/expand.h"
+#include "feathers/core/frame.h"
+#include "feathers/solvers/grooming.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // The interpenetration solver and its measure: layering, lifting only the
 // feather on top, invariance under the order of the input, determinism, and
 // the fall of piercing barbs on shingled rows and a feathered sphere.
-#include "feathers/interpenetration.h"
+#include "feathers/solvers/interpenetration.h"
 
 #include "fixtures.h"
 

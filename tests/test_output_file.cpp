@@ -1,6 +1,6 @@
 // read_file(): whole regular files only, bounded in size, with a reason for
 // every refusal; write_file_atomically() round trip.
-#include "feathers/output_file.h"
+#include "feathers/io/output_file.h"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // The pattern's lookup (kd-tree against brute force), its file format
 // (round trip, corrupt input refused with a message) and the cache.
-#include "feathers/pattern.h"
+#include "feathers/pattern/pattern.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // The Clonal Mosaic simulation: division, switching, relaxation, cascades,
 // segments and determinism.
-#include "feathers/pattern.h"
-#include "feathers/pattern_mclone.h"
+#include "feathers/pattern/mclone.h"
+#include "feathers/pattern/pattern.h"
 
 #include <gtest/gtest.h>
 

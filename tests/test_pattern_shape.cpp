@@ -1,5 +1,5 @@
 // The pattern's rest shape and its closed simulation mesh.
-#include "feathers/pattern_shape.h"
+#include "feathers/pattern/shape.h"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // Parameter files, the presets (and that they look like what they are
 // named), the feather-space image and safe output.
-#include "feathers/pattern_tools.h"
+#include "feathers/pattern/tools.h"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // The payload codec: round trips, hand-written payloads, errors with their
 // context and offsets, truncations and random mutations.
-#include "feathers/payload.h"
+#include "feathers/core/payload.h"
 
 #include "fixtures.h"
 

@@ -1,6 +1,6 @@
 // Follicle placement: determinism, the spacing rule, coverage, counts,
 // painted maps, explicit follicles and errors, on meshes built in code.
-#include "feathers/placement.h"
+#include "feathers/solvers/placement.h"
 
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>

@@ -6,13 +6,13 @@
 // Golden images are tests/golden/preview/<name>.exr, compared per channel
 // with a tolerance (mean absolute difference < 1e-3, largest < 0.05), not
 // byte for byte. Set FEATHERS_UPDATE_GOLDEN=1 to (re)write them.
-#include "feathers/preview.h"
+#include "feathers/preview/preview.h"
 
 #include "dso_support.h"
+#include "feathers/frames/generator.h"
+#include "feathers/io/groom.h"
+#include "feathers/io/output_file.h"
 #include "golden_support.h"
-#include "feathers/groom.h"
-#include "feathers/output_file.h"
-#include "feathers/ribgen.h"
 
 #include <ImfRgbaFile.h>
 #include <ImfStdIO.h>

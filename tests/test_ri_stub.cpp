@@ -1,8 +1,8 @@
 // The stub Ri layer: RiCurves storage-class sizes, declarations, and the
 // capturing target reached through the C entry points of ri.h.
-#include "feathers/ri_stub.h"
+#include "feathers/ri/ri_stub.h"
 
-#include "feathers/ri.h"
+#include "feathers/ri/ri.h"
 
 #include <gtest/gtest.h>
 

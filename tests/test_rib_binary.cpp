@@ -4,10 +4,10 @@
 // every malformed binary or gzip input refused with "file:byte N: what";
 // and every frame and archive of the example bird written both ways (and
 // gzip-compressed) reading back the same.
-#include "feathers/output_file.h"
-#include "feathers/rib_reader.h"
-#include "feathers/rib_writer.h"
-#include "feathers/ribgen.h"
+#include "feathers/core/rib_writer.h"
+#include "feathers/frames/generator.h"
+#include "feathers/io/output_file.h"
+#include "feathers/io/rib_reader.h"
 
 #include <gtest/gtest.h>
 

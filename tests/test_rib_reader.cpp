@@ -1,5 +1,5 @@
 // expand_searchpath: '@' and '&' in a RIB search path.
-#include "feathers/rib_reader.h"
+#include "feathers/io/rib_reader.h"
 
 #include <gtest/gtest.h>
 

@@ -1,8 +1,8 @@
 // The RIB writer: string escapes, shortest round-trip floats independent of
 // the locale, indentation, header and comments.
-#include "feathers/rib_writer.h"
+#include "feathers/core/rib_writer.h"
 
-#include "feathers/numbers.h"
+#include "feathers/core/numbers.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>

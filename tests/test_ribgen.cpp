@@ -2,15 +2,15 @@
 // writes against tests/golden/ribgen/, determinism across threads, and every
 // CV the real feather_detail emits inside its procedural's and its group's
 // bound for random grooms.
-#include "feathers/bake.h"
-#include "feathers/cache.h"
-#include "feathers/groom.h"
-#include "feathers/input_error.h"
-#include "feathers/pattern.h"
-#include "feathers/payload.h"
-#include "feathers/procedural2_request.h"
-#include "feathers/rib_reader.h"
-#include "feathers/ribgen.h"
+#include "feathers/core/input_error.h"
+#include "feathers/core/payload.h"
+#include "feathers/frames/bake.h"
+#include "feathers/frames/generator.h"
+#include "feathers/io/cache.h"
+#include "feathers/io/groom.h"
+#include "feathers/io/procedural2_request.h"
+#include "feathers/io/rib_reader.h"
+#include "feathers/pattern/pattern.h"
 
 #include "golden_support.h"
 

@@ -7,13 +7,13 @@
 // preview renders a beauty frame with shadowed lights as unshadowed ones.
 // The beauty frame's Display, Quantize and Exposure as the groom's display
 // sets them, and none of it in the shadow passes.
-#include "feathers/groom.h"
-#include "feathers/input_error.h"
-#include "feathers/renderer_family.h"
-#include "feathers/preview.h"
-#include "feathers/preview_raster.h"
-#include "feathers/rib_reader.h"
-#include "feathers/ribgen.h"
+#include "feathers/core/input_error.h"
+#include "feathers/frames/generator.h"
+#include "feathers/io/groom.h"
+#include "feathers/io/renderer_family.h"
+#include "feathers/io/rib_reader.h"
+#include "feathers/preview/preview.h"
+#include "feathers/preview/raster.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

@@ -6,8 +6,8 @@
 #include "dso_support.h"
 #include "fixtures.h"
 
-#include "feathers/payload.h"
-#include "feathers/runprogram.h"
+#include "feathers/core/payload.h"
+#include "feathers/runprogram/runprogram.h"
 
 #include <gtest/gtest.h>
 #include <spawn.h>

@@ -1,14 +1,14 @@
 // The parameters each shader in shaders/ declares (names, types, storage
 // classes, defaults) against what feather_detail and ribgen bind
-// (feathers/shading.h) and the C++ model's defaults. There is no RenderMan
+// (feathers/core/shading.h) and the C++ model's defaults. There is no RenderMan
 // shader compiler among Debian's packages, so the shader's parameter list is
 // read here with a small parser of RSL formals (RISpec 3.2 part II):
 //   shadertype name ( [output] [uniform|varying] type name [= default] ; ... )
-#include "feathers/ri_stub.h"
-#include "feathers/rib_reader.h"
-#include "feathers/rib_writer.h"
-#include "feathers/shading.h"
-#include "feathers/shading_passes.h"
+#include "feathers/core/rib_writer.h"
+#include "feathers/core/shading.h"
+#include "feathers/frames/shading_passes.h"
+#include "feathers/io/rib_reader.h"
+#include "feathers/ri/ri_stub.h"
 
 #include <gtest/gtest.h>
 

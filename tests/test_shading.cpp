@@ -1,6 +1,6 @@
 // Unit tests of the feather shading model (feathers::shading), each value
 // worked out by hand in the comments beside it.
-#include "feathers/shading.h"
+#include "feathers/core/shading.h"
 
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>

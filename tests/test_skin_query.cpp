@@ -1,7 +1,7 @@
 // SkinQuery against brute force over all triangles and against analytic
 // inside-ness of a sphere and a cube, and skins of several overlapping
 // shells against analytic inside-ness and ray parity per shell.
-#include "feathers/skin_query.h"
+#include "feathers/solvers/skin_query.h"
 
 #include "fixtures.h"
 #include "skin_shapes.h"

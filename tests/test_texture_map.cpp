@@ -24,7 +24,7 @@
 #include <string>
 #include <vector>
 
-#include "feathers/texture_map.h"
+#include "feathers/io/texture_map.h"
 
 namespace feathers {
 namespace {

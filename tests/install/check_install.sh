@@ -8,7 +8,7 @@ src="$2"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 cmake --install "$build" --prefix "$tmp/prefix" >/dev/null
-for f in bin/feather-bake bin/feather-runprogram lib/feathers/feather_detail.so include/feathers/feather_detail.h \
+for f in bin/feather-bake bin/feather-runprogram lib/feathers/feather_detail.so include/feathers/dso/feather_detail.h \
          lib/cmake/feathers/feathersConfig.cmake share/feathers/examples/scene.rib; do
   [ -e "$tmp/prefix/$f" ] || { echo "not installed: $f"; exit 1; }
 done

@@ -1,11 +1,11 @@
 // Encodes a feather with the installed core, expands it through the
 // installed feather_detail.so under the stub Ri layer, and prints what came
 // back. Exit 0 only when the DSO emitted curves and no Ri misuse.
-#include <feathers/expand.h>
-#include <feathers/payload.h>
-#include <feathers/procedural_host.h>
-#include <feathers/ri_stub.h>
-#include <feathers/vane.h>
+#include <feathers/core/expand.h>
+#include <feathers/core/payload.h>
+#include <feathers/ri/procedural_host.h>
+#include <feathers/ri/ri_stub.h>
+#include <feathers/core/vane.h>
 
 #include <cstdio>
 

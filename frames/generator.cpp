@@ -1,0 +1,1028 @@
+#include "feathers/frames/generator.h"
+
+#include "feathers/core/expand.h"
+#include "feathers/core/hash.h"
+#include "feathers/core/payload.h"
+#include "feathers/core/rib_writer.h"
+#include "feathers/core/scratch.h"
+#include "feathers/frames/bake.h"
+#include "feathers/frames/dynamics_cache.h"
+#include "feathers/frames/shading_passes.h"
+#include "feathers/io/frame_range.h"
+#include "feathers/io/output_file.h"
+#include "feathers/pattern/pattern.h"
+#include "feathers/pattern/shape.h"
+#include "feathers/pattern/tools.h"
+#include "feathers/solvers/barb_solver.h"
+#include "feathers/solvers/dynamics.h"
+#include "feathers/solvers/grooming.h"
+#include "feathers/solvers/interpenetration.h"
+#include "feathers/solvers/skin_query.h"
+
+#include <glm/geometric.hpp>
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <thread>
+#include <tuple>
+#include <chrono>
+#include <limits>
+#include <climits>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <numeric>
+#include <optional>
+
+namespace feathers {
+FEATHERS_NAMESPACE_BEGIN
+
+/// A feather system's follicles, split into spatial groups.
+struct Generator::System {
+  const FeatherSystem* groom = nullptr;
+  int index = 0;
+  std::vector<Follicle> follicles;
+  std::vector<std::vector<int>> groups;  ///< follicle indices
+  /// Absolute paths of the system's pattern files, one per variation; empty
+  /// without a pattern.
+  std::vector<std::string> patterns;
+};
+
+namespace {
+
+/// Splits idx at the median of its longest axis until each part has at most
+/// `size` follicles; parts come out in a fixed order.
+void split_groups(const std::vector<glm::vec3>& pos, std::vector<int> idx, int size,
+                  std::vector<std::vector<int>>& out) {
+  if (idx.empty()) return;
+  if (int(idx.size()) <= size) {
+    out.push_back(std::move(idx));
+    return;
+  }
+  Bounds b;
+  for (int i : idx) b.add(pos[std::size_t(i)]);
+  const glm::vec3 e = b.extent();
+  const int axis = e.x >= e.y && e.x >= e.z ? 0 : (e.y >= e.z ? 1 : 2);
+  const std::size_t mid = idx.size() / 2;
+  std::nth_element(idx.begin(), idx.begin() + std::ptrdiff_t(mid), idx.end(), [&](int a, int c) {
+    const float pa = pos[std::size_t(a)][axis], pc = pos[std::size_t(c)][axis];
+    return pa < pc || (pa == pc && a < c);
+  });
+  std::vector<int> lo(idx.begin(), idx.begin() + std::ptrdiff_t(mid));
+  std::vector<int> hi(idx.begin() + std::ptrdiff_t(mid), idx.end());
+  std::sort(lo.begin(), lo.end());
+  std::sort(hi.begin(), hi.end());
+  split_groups(pos, std::move(lo), size, out);
+  split_groups(pos, std::move(hi), size, out);
+}
+
+std::string replace_all(std::string s, const std::string& from, const std::string& to) {
+  for (std::size_t p = s.find(from); p != std::string::npos; p = s.find(from, p + to.size()))
+    s.replace(p, from.size(), to);
+  return s;
+}
+
+std::string absolute(const std::string& path) {
+  if (!path.empty() && path[0] == '/') return path;
+  char buf[PATH_MAX];
+  if (!::getcwd(buf, sizeof buf)) return path;
+  std::string cwd = buf;
+  return path == "." || path.empty() ? cwd : cwd + "/" + path;
+}
+
+/// The simulation seed of variation k of a system's pattern.
+std::uint64_t pattern_seed(std::uint64_t system_seed, int k) {
+  return mix64(mix64(system_seed) ^ std::uint64_t(k));
+}
+
+/// The variation (0 .. n-1) a feather takes, from its follicle id alone.
+int pattern_variation(std::uint64_t follicle_id, std::size_t n) {
+  return int(mix64(follicle_id ^ 0x7061747465726E73ull) % std::uint64_t(n));
+}
+
+/// Simulates each variation of the system's pattern (a preset name, or a
+/// parameter file relative to the groom's folder) on the system's vane
+/// shape, writes NAME.patterns/<system>_<k>.fpat in the output folder
+/// (atomically, every run), and returns their absolute paths. With `reuse`,
+/// reads the files an earlier run wrote there instead (each must load).
+std::vector<std::string> make_patterns(const Groom& groom, const FeatherSystem& fs,
+                                       std::size_t index, const std::string& out_dir, bool reuse) {
+  if (fs.pattern.empty()) return {};
+  const std::string key = groom.path + ": systems[" + std::to_string(index) + "].pattern";
+  const std::string folder = absolute(out_dir) + "/" + groom.name + ".patterns";
+  const auto path_of = [&](int k) {
+    return folder + "/" + fs.name + "_" + std::to_string(k) + ".fpat";
+  };
+  if (reuse) {
+    std::vector<std::string> paths;
+    for (int k = 0; k < fs.pattern_variations; ++k) {
+      paths.push_back(path_of(k));
+      Pattern p;
+      std::string error;
+      if (!read_pattern_file(paths.back(), p, &error))
+        throw InputError(key + ": reusing the pattern files of an earlier run: " + error);
+    }
+    return paths;
+  }
+  std::string source = fs.pattern;
+  if (pattern_preset_json(source).empty() && source[0] != '/' && !groom.folder.empty())
+    source = groom.folder + "/" + source;
+  PatternSpec spec;
+  std::string error;
+  if (!load_pattern_spec(source, spec, &error)) throw InputError(key + ": " + error);
+  const PatternShape shape = pattern_shape(fs.vane);
+  std::error_code ec;
+  std::filesystem::create_directories(folder, ec);
+  if (ec) throw InputError(folder + ": cannot create the pattern folder: " + ec.message());
+  // Variations on the cores there are, one each (a simulation's result does
+  // not depend on its thread count).
+  const int n = fs.pattern_variations;
+  const std::size_t count = static_cast<std::size_t>(n);
+  std::vector<std::string> paths(count), errors(count);
+  std::atomic<int> next{0};
+  const auto work = [&] {
+    for (int k = next++; k < n; k = next++) {
+      const std::size_t i = std::size_t(k);
+      paths[i] = path_of(k);
+      try {
+        const Pattern p = simulate_pattern(spec.params, shape, pattern_seed(fs.seed, k));
+        if (!write_pattern_file(paths[i], p, &errors[i]) && errors[i].empty())
+          errors[i] = paths[i] + ": cannot write";
+      } catch (const std::exception& e) {
+        errors[i] = paths[i] + ": " + e.what();
+      }
+    }
+  };
+  const int workers = std::min(n, int(std::max(1u, std::thread::hardware_concurrency())));
+  std::vector<std::thread> threads;
+  for (int w = 1; w < workers; ++w) threads.emplace_back(work);
+  work();
+  for (std::thread& t : threads) t.join();
+  for (const std::string& e : errors)
+    if (!e.empty()) throw InputError(key + ": " + e);
+  return paths;
+}
+
+void write_bound(RibWriter& rib, const Bounds& b) {
+  const float v[6] = {b.lo.x, b.hi.x, b.lo.y, b.hi.y, b.lo.z, b.hi.z};
+  rib.floats(v, 6);
+}
+
+/// One batch of feathers as the call options.call asks for.
+void write_procedural_call(RibWriter& rib, const RibgenOptions& options, const std::string& payload,
+                           const Bounds& b) {
+  switch (options.call) {
+    case RibgenOptions::Call::kDynamicLoad:
+    case RibgenOptions::Call::kRunProgram: {
+      const bool run = options.call == RibgenOptions::Call::kRunProgram;
+      const char* args[2] = {(run ? options.runprogram : options.dso).c_str(), payload.c_str()};
+      rib.request("Procedural").str(run ? "RunProgram" : "DynamicLoad").strings(args, 2);
+      write_bound(rib, b);
+      return;
+    }
+    case RibgenOptions::Call::kProcedural2: {
+      const char* dso[1] = {options.dso.c_str()};
+      const char* data[1] = {payload.c_str()};
+      rib.request("Procedural2").str("DynamicLoad");
+      rib.str(options.procedural2_dso_bound ? "DSOBound" : "SimpleBound");
+      rib.str("string dsoname").strings(dso, 1).str("string payload").strings(data, 1);
+      if (!options.procedural2_dso_bound) {
+        rib.str("float[6] bound");
+        write_bound(rib, b);
+      }
+      return;
+    }
+  }
+}
+
+void write_vec(RibWriter& rib, const glm::vec3& v) {
+  const float a[3] = {v.x, v.y, v.z};
+  rib.floats(a, 3);
+}
+
+/// World-to-camera for RenderMan's left-handed camera space (x right, y up,
+/// z forward), as the row-vector matrix Transform takes.
+void write_camera(RibWriter& rib, const Groom& g) {
+  const glm::vec3 f = glm::normalize(g.camera_look_at - g.camera_position);
+  glm::vec3 r = glm::cross(g.camera_up, f);
+  r = glm::dot(r, r) > 1e-12f ? glm::normalize(r) : any_perpendicular(f);
+  const glm::vec3 u = glm::cross(f, r);
+  const glm::vec3& p = g.camera_position;
+  const float m[16] = {r.x, u.x, f.x, 0, r.y, u.y, f.y, 0, r.z, u.z, f.z, 0,
+                       -glm::dot(r, p), -glm::dot(u, p), -glm::dot(f, p), 1};
+  rib.request("Transform").floats(m, 16);
+}
+
+/// The beauty image, per RISpec 3.2: Display name type mode; Quantize
+/// "rgba" one min max ditheramplitude (8-bit 255 0 255 0.5, 16-bit 65535 0
+/// 65535 0.5, float 0 0 0 0: not quantised); Exposure gain gamma, always
+/// written (1 1 for a linear image), so that the frame says what it asks
+/// for whatever a renderer's own defaults. Options of this frame only: the
+/// shadow passes, in files of their own, keep their depth unencoded.
+void write_display(RibWriter& rib, const Groom& g, int frame) {
+  const DisplaySettings& d = g.display;
+  const std::string file = replace_all(replace_all(d.file, "NAME", g.name), "####", frame_digits(frame));
+  rib.request("Display").str(file).str(display_driver(d.driver, g.renderer, nullptr)).str(d.mode);
+  using Q = DisplaySettings::Quantize;
+  const int one = d.quantize == Q::k8Bit ? 255 : d.quantize == Q::k16Bit ? 65535 : 0;
+  rib.request("Quantize").str("rgba").num(one).num(0).num(one).num(one > 0 ? 0.5f : 0.0f);
+  rib.request("Exposure").num(1.0f).num(d.gamma);
+}
+
+
+/// The skin queries of the motion samples of the last frame a thread wrote,
+/// and the generator they belong to: the next frame of the same mesh refits
+/// them (SkinQuery::refit: the same answers as new ones) instead of
+/// building its topology and hierarchy again.
+struct KeptSkins {
+  std::uint64_t key = 0;
+  std::vector<SkinQuery> skins;
+};
+
+/// The text of a frame's group archives (one at a time) and of its main
+/// file, kept per thread from one frame to the next: a frame's main file
+/// holds the whole skin, megabytes that would otherwise be grown, copied and
+/// faulted in again every frame.
+struct KeptText {
+  std::string group, main;
+};
+
+std::uint64_t next_skin_key() {
+  static std::atomic<std::uint64_t> next{1};
+  return next.fetch_add(1);
+}
+
+}  // namespace
+
+Generator::Generator(const Groom& groom, const RibgenOptions& options)
+    : groom_(groom), options_(options), skin_key_(next_skin_key()) {
+  // The renderer family must have a name for every driver the frames write.
+  if (!options_.renderer.empty() && !parse_renderer_family(options_.renderer, groom_.renderer))
+    throw InputError("renderer \"" + options_.renderer +
+                     "\": expected any, prman, 3delight or aqsis");
+  std::string why;
+  if (groom_.header.empty() && display_driver(groom_.display.driver, groom_.renderer, &why).empty())
+    throw InputError(groom_.path + ": display.driver: " + why);
+  const bool shadows = groom_.shadows.enabled || options_.shadows;
+  if (shadows &&
+      shadow_display(groom_.shadows.deep || options_.deep_shadows, groom_.renderer, &why).driver.empty())
+    throw InputError(groom_.path + ": shadows: " + why);
+  if (!groom_.obj_sequence.empty())
+    cache_ = AnimationCache::obj_sequence(groom_.obj_sequence, groom_.rest_frame);
+  else
+    cache_ = AnimationCache::pc2(groom_.rest_obj, groom_.pc2);
+  const Mesh& mesh = cache_->rest();
+  if (mesh.triangles.empty()) throw InputError(groom_.path + ": the cache's mesh has no faces");
+  // Follicles are placed on the rest frame's shape.
+  Mesh rest = mesh;
+  rest.points = cache_->positions(groom_.rest_frame);
+  for (std::size_t i = 0; i < groom_.systems.size(); ++i) {
+    System s;
+    s.groom = &groom_.systems[i];
+    s.index = int(i);
+    s.patterns = make_patterns(groom_, *s.groom, i, options_.out_dir, options_.reuse_patterns);
+    s.follicles = place_follicles(rest, *s.groom, int(i));
+    std::vector<glm::vec3> pos;
+    pos.reserve(s.follicles.size());
+    for (const Follicle& f : s.follicles) pos.push_back(follicle_position(rest, rest.points, f));
+    std::vector<int> idx(s.follicles.size());
+    std::iota(idx.begin(), idx.end(), 0);
+    split_groups(pos, std::move(idx), groom_.group_size, s.groups);
+    systems_.push_back(std::move(s));
+  }
+  // The skin around each follicle, a feather's length across, whose turn
+  // coherence and the crease measure take out.
+  {
+    std::vector<glm::vec3> centres;
+    std::vector<float> radii;
+    for (const System& sys : systems_)
+      for (const Follicle& fol : sys.follicles) {
+        centres.push_back(follicle_position(rest, rest.points, fol));
+        const GroomValues v = groom_values(*sys.groom, fol.uv);
+        radii.push_back(v.length);
+        layers_.push_back(v.layer);
+      }
+    if (!centres.empty()) patches_ = skin_patches(rest.points, centres, radii);
+    patch_scales_ = radii;
+    rest_roots_ = centres;
+    rest_points_ = rest.points;
+    rest_normals_ = vertex_normals(mesh, rest_points_);
+    // A vertex is bare when the bare map says so at every corner it has.
+    if (groom_.bare && mesh.has_uvs() && mesh.polygon_uvs.size() == mesh.polygon_vertices.size()) {
+      std::vector<std::uint8_t> any(mesh.points.size(), 0), all(mesh.points.size(), 1);
+      for (std::size_t c = 0; c < mesh.polygon_vertices.size(); ++c) {
+        const std::size_t v = std::size_t(mesh.polygon_vertices[c]);
+        const bool bare = groom_.bare->sample(mesh.uvs[std::size_t(mesh.polygon_uvs[c])]).r >= 0.5f;
+        any[v] = 1;
+        if (!bare) all[v] = 0;
+      }
+      bare_vertices_.resize(mesh.points.size());
+      for (std::size_t v = 0; v < bare_vertices_.size(); ++v) bare_vertices_[v] = any[v] && all[v];
+    }
+    if (groom_.solvers.slide) {
+      for (const System& sys : systems_)
+        for (const Follicle& fol : sys.follicles)
+          rest_frames_.push_back(skin_frame(mesh, rest_points_, rest_normals_, fol));
+    }
+  }
+  if (options_.archive_searchpath.empty()) options_.archive_searchpath = absolute(options_.out_dir);
+}
+
+Generator::~Generator() = default;
+
+SkinFrame Generator::follicle_frame(std::size_t n, const Follicle& fol,
+                                    const std::vector<glm::vec3>& points,
+                                    const std::vector<glm::vec3>& normals) const {
+  const SkinFrame local = skin_frame(cache_->rest(), points, normals, fol);
+  if (!groom_.solvers.slide || n >= rest_frames_.size()) return local;
+  const glm::mat3 r =
+      patch_rotation(rest_points_, rest_normals_, points, normals, patches_[n], patch_scales_[n]);
+  return slid_frame(local, rest_frames_[n], r);
+}
+
+std::vector<glm::vec3> Generator::positions_at(int frame, float offset) const {
+  if (offset == 0.0f) return cache_->positions(frame);
+  // Between cached frames the skin moves linearly.
+  const double t = double(frame) + double(offset);
+  const int f0 = int(std::floor(t));
+  const float a = float(t - double(f0));
+  std::vector<glm::vec3> p0 = cache_->positions(std::max(f0, cache_->first_frame()));
+  if (a == 0.0f || f0 + 1 > cache_->last_frame() || f0 < cache_->first_frame()) return p0;
+  const std::vector<glm::vec3> p1 = cache_->positions(f0 + 1);
+  for (std::size_t i = 0; i < p0.size(); ++i) p0[i] += a * (p1[i] - p0[i]);
+  return p0;
+}
+
+bool simulates(const Groom& groom) {
+  return groom.solvers.dynamics.enabled || groom.solvers.coherence;
+}
+
+bool Generator::simulated() const { return simulates(groom_); }
+
+int Generator::simulation_start() const {
+  if (!groom_.frames.empty()) return parse_frame_range(groom_.frames).front();
+  return cache_->first_frame();
+}
+
+std::string Generator::state_file(int frame) const {
+  return options_.out_dir + "/" + groom_.name + ".dynamics/" + groom_.name + "." + frame_digits(frame) +
+         ".state";
+}
+
+void Generator::simulate(int first, int last, const std::function<void(int)>& on_frame) const {
+  const Mesh& mesh = cache_->rest();
+  const SolverSettings& solvers = groom_.solvers;
+  RachisDynamics dynamics(solvers.dynamics);
+  std::vector<std::uint64_t> ids;
+  std::vector<Cubic3> targets;
+  std::vector<float> stiffness;
+  std::vector<SkinFrame> previous;  // the coherent frames of the last frame
+  std::vector<glm::vec3> previous_patch;  // the normals of the skin around them
+  std::error_code ec;
+  std::filesystem::create_directories(options_.out_dir + "/" + groom_.name + ".dynamics", ec);
+  if (ec) throw InputError(options_.out_dir + ": cannot create the dynamics folder: " + ec.message());
+  for (int frame = first; frame <= last; ++frame) {
+    const std::vector<glm::vec3> points = cache_->positions(frame);
+    const std::vector<glm::vec3> normals = vertex_normals(mesh, points);
+    ids.clear();
+    targets.clear();
+    stiffness.clear();
+    std::size_t n = 0;
+    for (const System& sys : systems_) {
+      for (const Follicle& fol : sys.follicles) {
+        SkinFrame skin = follicle_frame(n, fol, points, normals);
+        // The frame may turn only so far from the last frame's, carried by
+        // the skin around it: a part that turns whole turns its feathers
+        // with it, while a crease within the skin is slowed.
+        const glm::vec3 patch = patch_normal(normals, patches_[n]);
+        if (solvers.coherence && previous.size() > n)
+          skin = coherent_frame(carried_frame(previous[n], previous_patch[n], patch), skin,
+                                solvers.max_turn);
+        if (previous.size() <= n) {
+          previous.resize(n + 1);
+          previous_patch.resize(n + 1);
+        }
+        previous_patch[n] = patch;
+        previous[n++] = skin;
+        const GroomValues v = groom_values(*sys.groom, fol.uv);
+        ids.push_back(fol.id);
+        targets.push_back(groom_rachis(skin, std::max(v.length, Limits::kMinRachisLength),
+                                       v.inclination, v.polar, v.curvature));
+        stiffness.push_back(v.stiffness);
+      }
+    }
+    const int steps = frame == first && solvers.dynamics.enabled ? 1 + solvers.preroll : 1;
+    for (int k = 0; k < steps; ++k)
+      dynamics.step(ids, targets, stiffness, 1.0f / solvers.dynamics.frame_rate);
+    dynamics.set_frame(frame);
+    save_dynamics(dynamics, state_file(frame));
+    if (on_frame) on_frame(frame);
+  }
+}
+
+std::size_t Generator::follicles() const {
+  std::size_t n = 0;
+  for (const System& s : systems_) n += s.follicles.size();
+  return n;
+}
+
+std::vector<std::vector<Follicle>> Generator::follicle_lists() const {
+  std::vector<std::vector<Follicle>> out;
+  out.reserve(systems_.size());
+  for (const System& s : systems_) out.push_back(s.follicles);
+  return out;
+}
+
+std::string Generator::frame_file(int frame) const {
+  return options_.out_dir + "/" + groom_.name + "." + frame_digits(frame) + ".rib";
+}
+
+Generator::Turns Generator::turns_since_last_frame(
+    int frame, const std::vector<std::vector<Feather>>& feathers) const {
+  const Mesh& mesh = cache_->rest();
+  std::vector<Cubic3> before, now;
+  std::vector<glm::vec3> before_up, now_up;
+  for (std::size_t s = 0; s < systems_.size(); ++s)
+    for (const Feather& f : feathers[s]) {
+      now.push_back(f.poses[0].rachis);
+      now_up.push_back(f.poses[0].skin_normal);
+    }
+  Turns turns;
+  if (frame - 1 < cache_->first_frame()) return turns;
+  const std::vector<glm::vec3> p0 = cache_->positions(frame - 1);
+  const std::vector<glm::vec3> n0 = vertex_normals(mesh, p0);
+  const std::vector<glm::vec3> p1 = cache_->positions(frame);
+  const std::vector<glm::vec3> n1 = vertex_normals(mesh, p1);
+  std::vector<Cubic3> carried_before;  // as the skin around carried them
+  std::vector<glm::vec3> carried_up;
+  std::vector<std::uint8_t> inside;  // whether each follicle is measured
+  auto measured = [&](std::size_t i) {
+    if (!options_.measure_region) return true;
+    const glm::vec3& p = rest_roots_[i];
+    return glm::all(glm::greaterThanEqual(p, options_.region_lo)) &&
+           glm::all(glm::lessThanEqual(p, options_.region_hi));
+  };
+  if (simulated() && !std::filesystem::exists(state_file(frame - 1))) return turns;
+  const RachisDynamics prev =
+      simulated() ? load_dynamics(state_file(frame - 1)) : RachisDynamics();
+  std::size_t n = 0;
+  for (const System& sys : systems_)
+    for (const Follicle& fol : sys.follicles) {
+      const SkinFrame skin = follicle_frame(n, fol, p0, n0);
+      before_up.push_back(skin.normal);
+      if (simulated()) {
+        const std::size_t i = prev.find(fol.id);
+        if (i == RachisDynamics::npos) return Turns{};
+        before.push_back(groom_.solvers.dynamics.enabled ? prev.rachis(i) : prev.target(i));
+      } else {
+        const GroomValues v = groom_values(*sys.groom, fol.uv);
+        before.push_back(groom_rachis(skin, v.length, v.inclination, v.polar, v.curvature));
+      }
+      const bool in = n < now.size() && measured(n);
+      inside.push_back(in ? 1 : 0);
+      // Beyond the skin around it: the last frame's feather carried by the
+      // rotation of that skin, against this frame's.
+      if (n < now.size()) {
+        const glm::mat3 r =
+            patch_rotation(p0, n0, p1, n1, patches_[n], patch_scales_[n]);
+        const glm::vec3 t0 = r * bezier_unit_tangent(before.back(), 0.0f);
+        const glm::vec3 t1 = bezier_unit_tangent(now[n], 0.0f);
+        if (in) turns.skin_turn = std::max(turns.skin_turn, double(degrees_between(t0, t1)));
+        carried_before.push_back({before.back()[0], before.back()[0] + t0, before.back()[0] + t0,
+                                  before.back()[0] + t0});
+        carried_up.push_back(r * skin.normal);
+      }
+      // In a crease the skin turns more than the skin around it lets it:
+      // the rachis turn there, the turn of the skin around it taken out.
+      if (in) {
+        const glm::vec3 from = patch_normal(n0, patches_[n]), to = patch_normal(n1, patches_[n]);
+        const glm::vec3 expected = carried(skin.normal, from, to);
+        if (degrees_between(expected, now_up[n]) > groom_.solvers.max_turn) {
+          ++turns.creased;
+          const glm::vec3 t0 = carried(bezier_unit_tangent(before[n], 0.0f), from, to);
+          const glm::vec3 t1 = bezier_unit_tangent(now[n], 0.0f);
+          turns.crease = std::max(turns.crease, double(degrees_between(t0, t1)));
+          // The whole feather: its chord, root to tip.
+          const glm::vec3 c0 = carried(before[n][3] - before[n][0], from, to);
+          const glm::vec3 c1 = now[n][3] - now[n][0];
+          const float lc = glm::length(c0) * glm::length(c1);
+          if (lc > 0.0f && std::isfinite(lc)) {
+            turns.crease_chord = std::max(turns.crease_chord, double(degrees_between(c0, c1)));
+            // And in the world, the skin's own turn left in.
+            turns.crease_chord_world = std::max(
+                turns.crease_chord_world, double(degrees_between(before[n][3] - before[n][0], c1)));
+          }
+        }
+      }
+      ++n;
+    }
+  if (before.size() != now.size() || carried_before.size() != now.size()) return turns;
+  // Only the measured follicles.
+  auto keep = [&](auto& v) {
+    std::size_t out = 0;
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (inside[i]) v[out++] = v[i];
+    v.resize(out);
+  };
+  keep(before);
+  keep(before_up);
+  keep(now);
+  keep(now_up);
+  keep(carried_before);
+  keep(carried_up);
+  turns.turn = max_turn_degrees_between(before, now);
+  turns.twist = max_twist_degrees_between(before, before_up, now, now_up);
+  turns.skin_twist = max_twist_degrees_between(carried_before, carried_up, now, now_up);
+  return turns;
+}
+
+FrameStats Generator::write_frame(int frame) const {
+  const auto start = std::chrono::steady_clock::now();
+  // Seconds since `since`, and `since` moved to now.
+  auto lap = [](std::chrono::steady_clock::time_point& since) {
+    const auto now = std::chrono::steady_clock::now();
+    const double s = std::chrono::duration<double>(now - since).count();
+    since = now;
+    return s;
+  };
+  auto clock = start;
+  FrameStats st;
+  st.frame = frame;
+  const Mesh& mesh = cache_->rest();
+  // The skin at each motion sample (one without motion blur).
+  std::vector<float> times{0.0f};
+  if (groom_.motion_blur()) {
+    times.clear();
+    const int n = groom_.motion_samples;
+    for (int k = 0; k < n; ++k)
+      times.push_back(groom_.shutter_open +
+                      (groom_.shutter_close - groom_.shutter_open) * float(k) / float(n - 1));
+  }
+  std::vector<std::vector<glm::vec3>> sample_points, sample_normals;
+  for (float t : times) {
+    sample_points.push_back(positions_at(frame, t));
+    sample_normals.push_back(vertex_normals(mesh, sample_points.back()));
+  }
+  const std::string stem = groom_.name + "." + frame_digits(frame);
+  std::string error;
+  // Shading (shading_passes.h): the binding in each archive, the lights and
+  // the shadow passes, whose camera is fitted to everything the frame holds.
+  const ShadingMode mode = shading_mode(groom_, options_);
+  const std::vector<ShadowMap> maps = shadow_maps(groom_, options_, frame);
+  Bounds scene_bound;
+  for (const auto& points : sample_points)
+    for (const glm::vec3& p : points) scene_bound.add(p);
+
+  // The archives, one per group, and the calls that open them.
+  std::string calls;
+  RibWriter callw(calls, options_.rib_format);
+  ScratchLease<KeptText> kept_text;
+  std::string& text = kept_text.get().group;
+  // The simulated rachises: those of the frame's state, and between frames
+  // (motion samples) interpolated between the states around them.
+  const SolverSettings& solvers = groom_.solvers;
+  std::map<int, RachisDynamics> states;
+  auto state = [&](int f) -> const RachisDynamics& {
+    auto it = states.find(f);
+    if (it == states.end()) {
+      if (!std::filesystem::exists(state_file(f)))
+        throw InputError(state_file(f) + ": no simulated state for frame " + std::to_string(f) +
+                         " (run ribgen over the frames from " +
+                         std::to_string(simulation_start()) + " without --reuse-dynamics)");
+      it = states.emplace(f, load_dynamics(state_file(f))).first;
+    }
+    return it->second;
+  };
+  auto simulated_rachis = [&](const RachisDynamics& s, std::uint64_t id) {
+    const std::size_t i = s.find(id);
+    if (i == RachisDynamics::npos)
+      throw InputError(state_file(int(s.frame())) + ": follicle " + std::to_string(id) +
+                       " is not in the simulated state (the groom changed since: simulate again)");
+    return solvers.dynamics.enabled ? s.rachis(i) : s.target(i);
+  };
+  auto rachis_at = [&](std::uint64_t id, float offset) {
+    const double t = double(frame) + double(offset);
+    int f0 = int(std::floor(t));
+    float a = float(t - double(f0));
+    if (a > 0.0f && !std::filesystem::exists(state_file(f0))) {  // before the simulation began
+      ++f0;
+      a = 0.0f;
+    }
+    Cubic3 r = simulated_rachis(state(f0), id);
+    if (a > 0.0f && std::filesystem::exists(state_file(f0 + 1))) {
+      const Cubic3 r1 = simulated_rachis(state(f0 + 1), id);
+      for (int j = 0; j < 4; ++j) r[std::size_t(j)] += a * (r1[std::size_t(j)] - r[std::size_t(j)]);
+    }
+    return r;
+  };
+
+  // Every feather of the frame first, so that solvers can see them all.
+  std::vector<std::vector<Feather>> feathers(systems_.size());
+  std::size_t follicle = 0;  // over the systems, in order
+  for (std::size_t s = 0; s < systems_.size(); ++s) {
+    const System& sys = systems_[s];
+    feathers[s].reserve(sys.follicles.size());
+    for (const Follicle& fol : sys.follicles) {
+      Feather f;
+      for (std::size_t k = 0; k < times.size(); ++k) {
+        const SkinFrame skin = follicle_frame(follicle, fol, sample_points[k], sample_normals[k]);
+        Cubic3 rachis;
+        if (simulated()) rachis = rachis_at(fol.id, times[k]);
+        Feather fk = groom_feather(*sys.groom, fol, skin, simulated() ? &rachis : nullptr);
+        if (k == 0)
+          f = std::move(fk);
+        else
+          f.poses.push_back(fk.poses[0]);
+      }
+      ++follicle;
+      feathers[s].push_back(std::move(f));
+    }
+  }
+
+  st.seconds_groom = lap(clock);
+
+  // How far rachis roots turned since the last frame (a measure).
+  if (options_.measure) {
+    const Turns t = turns_since_last_frame(frame, feathers);
+    st.max_rachis_turn_deg = t.turn;
+    st.max_twist_deg = t.twist;
+    st.max_skin_turn_deg = t.skin_turn;
+    st.max_skin_twist_deg = t.skin_twist;
+    st.max_crease_turn_deg = t.crease;
+    st.max_crease_chord_turn_deg = t.crease_chord;
+    st.max_crease_chord_world_turn_deg = t.crease_chord_world;
+    st.creased = t.creased;
+    st.seconds_measure += lap(clock);
+  }
+
+  // The barb solver: control barbs outside the skin of their own sample.
+  ScratchLease<KeptSkins> kept;
+  std::vector<SkinQuery>& skins = kept.get().skins;
+  if (solvers.barbs) {
+    const bool refit = kept.get().key == skin_key_ && skins.size() == times.size();
+    kept.get().key = 0;  // none is usable until all are built or refit (either may throw)
+    if (!refit) skins.clear();
+    for (std::size_t k = 0; k < times.size(); ++k)
+      if (refit)
+        skins[k].refit(sample_points[k], sample_normals[k]);
+      else
+        skins.emplace_back(mesh, sample_points[k], sample_normals[k]);
+    kept.get().key = skin_key_;
+  }
+  // What the barb solver found of each feather (all systems in order) and
+  // sample, kept for interpenetration, which solves again every feather it
+  // moves: the CVs it left where they were are not queried again.
+  const bool memorize = solvers.barbs && solvers.interpenetration;
+  std::vector<BarbSolverMemo> memos;
+  if (memorize) {
+    std::size_t count = 0;
+    for (const auto& system_feathers : feathers) count += system_feathers.size();
+    memos.resize(count * times.size());
+  }
+  auto memo = [&](std::size_t feather, std::size_t k) {
+    return memorize ? &memos[feather * times.size() + k] : nullptr;
+  };
+  // Solves sample k of feather `index` (all systems in order) against that
+  // sample's skin, at the offset its rachis sets now.
+  auto solve_sample = [&](Feather& f, std::size_t index, std::size_t k) {
+    Feather one = f;
+    one.poses = {f.poses[k]};
+    const BarbSolverStats bs = solve_barbs(
+        one, skins[k], solvers.skin_offset * bezier_arc_length(f.poses[0].rachis), memo(index, k));
+    f.poses[k] = one.poses[0];
+    return bs;
+  };
+  // Whether system s's barbs reach the renderer split for its pattern.
+  auto split = [&](std::size_t s) { return !systems_[s].patterns.empty(); };
+  auto offset_of = [&](const Feather& f) {
+    return solvers.skin_offset * bezier_arc_length(f.poses[0].rachis);
+  };
+  // Every CV the DSO emits for the groomed feathers, inside the skin, then
+  // the control barbs solved.
+  std::size_t index = 0;
+  // Per feather (all systems in order), with interpenetration on: what its
+  // first emitted solve left inside, and whether interpenetration moved it
+  // since (one it did not move is as that solve left it: not solved again).
+  std::vector<std::size_t> left_inside;
+  std::vector<std::uint8_t> moved;
+  if (solvers.barbs && options_.measure) st.cvs_inside_skin_before = 0;
+  if (solvers.barbs)
+    for (std::size_t s = 0; s < feathers.size(); ++s)
+      for (Feather& f : feathers[s]) {
+        if (options_.measure)
+          st.cvs_inside_skin_before +=
+              (long long)count_emitted_inside(f, skins.data(), skins.size(), split(s));
+        for (std::size_t k = 0; k < f.poses.size(); ++k) solve_sample(f, index, k);
+        // Interpenetration starts from feathers out of the skin as the DSO
+        // grows them, so that its layers are not undone by the last word.
+        if (solvers.interpenetration)
+          left_inside.push_back(
+              solve_emitted(f, skins.data(), skins.size(), offset_of(f), split(s)).inside_after);
+        ++index;
+      }
+  st.seconds_barbs = lap(clock);
+  // The last word: every CV the DSO will emit at full detail, interpolated
+  // barbs included, outside the skin of its sample; what is left inside is
+  // counted.
+  auto emitted = [&] {
+    if (!solvers.barbs) return;
+    std::size_t i = 0;
+    for (std::size_t s = 0; s < feathers.size(); ++s)
+      for (Feather& f : feathers[s]) {
+        if (i < moved.size() && !moved[i]) {
+          st.cvs_inside_skin_after += left_inside[i++];
+          continue;
+        }
+        ++i;
+        const EmittedSolverStats es =
+            solve_emitted(f, skins.data(), skins.size(), offset_of(f), split(s));
+        st.cvs_inside_skin_after += es.inside_after;
+      }
+    st.seconds_barbs += lap(clock);
+  };
+
+  // Interpenetration, over the feathers of every system together.
+  if (!solvers.interpenetration && !options_.measure) emitted();
+  if (solvers.interpenetration || options_.measure) {
+    std::vector<Feather> all;
+    for (const auto& system_feathers : feathers)
+      all.insert(all.end(), system_feathers.begin(), system_feathers.end());
+    InterpenetrationOptions io = default_options(all);
+    // Per feather of `all`: its system's split (for the constrain below).
+    std::vector<std::uint8_t> splits;
+    for (std::size_t s = 0; s < feathers.size(); ++s)
+      splits.insert(splits.end(), feathers[s].size(), split(s) ? 1 : 0);
+    if (solvers.interpenetration) moved.assign(all.size(), 0);
+    if (solvers.interpenetration_gap > 0.0f) io.gap = solvers.interpenetration_gap;
+    io.iterations = solvers.interpenetration_iterations;
+    io.sheet_barbs = solvers.interpenetration_sheet_barbs;
+    io.layers = layers_;
+    io.max_lift = solvers.interpenetration_max_lift;
+    io.max_barb_turn = solvers.interpenetration_max_barb_turn;
+    // The barb solver after every round's moves: a barb turned into the skin
+    // comes back out, and the next round lifts the one on top instead.
+    if (solvers.barbs)
+      io.constrain = [&](Feather& f, std::size_t k) {
+        const std::size_t i = std::size_t(&f - all.data());
+        moved[i] = 1;
+        solve_sample(f, i, k);
+        solve_emitted(f, skins.data(), skins.size(), offset_of(f), splits[i] != 0, int(k),
+                      io.sheet_barbs);
+      };
+    lap(clock);
+    // The measures on the vanes: close pairs, and the skin's vertices that
+    // a vane covers within the longest rachis.
+    float longest = 0.0f;
+    if (options_.measure)
+      for (const Feather& f : all)
+        if (!f.poses.empty())
+          longest = std::max(longest, glm::length(f.poses[0].rachis[3] - f.poses[0].rachis[0]));
+    // The skin that the coverage measure counts: its vertices that are not
+    // bare and not inside the skin (buried in another shell of it, as where
+    // a wing's root sinks into the body), at the first sample.
+    std::vector<glm::vec3> seen_points, seen_normals;
+    if (options_.measure) {
+      std::optional<SkinQuery> own;
+      const SkinQuery* skin = skins.empty() ? nullptr : &skins[0];
+      if (!skin) skin = &own.emplace(mesh, sample_points[0], sample_normals[0]);
+      for (std::size_t i = 0; i < sample_points[0].size(); ++i) {
+        if (i < bare_vertices_.size() && bare_vertices_[i]) continue;
+        if (skin->inside(sample_points[0][i])) continue;
+        seen_points.push_back(sample_points[0][i]);
+        seen_normals.push_back(sample_normals[0][i]);
+      }
+    }
+    auto measure = [&](const std::vector<Feather>& v, long long& pairs, double& covered) {
+      const VaneMeasures m = measure_vanes(v, seen_points, seen_normals, longest);
+      pairs = (long long)m.close_pairs;
+      covered = seen_points.empty() ? 0.0 : double(m.covered) / double(seen_points.size());
+    };
+    if (options_.measure) {
+      measure(all, st.close_pairs_before, st.skin_covered_before);
+      st.seconds_measure += lap(clock);
+    }
+    if (solvers.interpenetration) {
+      std::vector<Feather> before_ip = all;
+      const InterpenetrationStats is = resolve_interpenetration(all, io);
+      if (const char* dump = std::getenv("LIFTDUMP")) {
+        FILE* fp = std::fopen(dump, "w");
+        for (std::size_t q = 0; q < all.size(); ++q) {
+          const FeatherPose& a = before_ip[q].poses[0]; const FeatherPose& b = all[q].poses[0];
+          const float len = glm::length(a.rachis[3] - a.rachis[0]);
+          const float lift = glm::dot(b.rachis[3] - a.rachis[3], a.skin_normal) / len;
+          float turn = 0.0f;
+          for (int sd = 0; sd < 2; ++sd) for (int k = 0; k < all[q].params[sd].count; ++k) {
+            const glm::vec3 da = glm::normalize(a.barbs[sd][k][3] - a.barbs[sd][k][0]), db = glm::normalize(b.barbs[sd][k][3] - b.barbs[sd][k][0]);
+            turn = std::max(turn, std::acos(std::clamp(glm::dot(da, db), -1.0f, 1.0f)) * 57.29578f);
+          }
+          std::fprintf(fp, "%zu %g %g %g %g %g\n", q, a.rachis[0].x, a.rachis[0].y, a.rachis[0].z, lift, turn);
+        }
+        std::fclose(fp);
+      }
+      st.close_probes_before = is.close_before;
+      st.close_probes_after = is.close_after;
+      std::size_t i = 0;
+      for (auto& system_feathers : feathers)
+        for (Feather& f : system_feathers) f = std::move(all[i++]);
+      st.seconds_interpenetration = lap(clock);
+    }
+    emitted();
+    if (options_.measure) {
+      all.clear();
+      for (const auto& system_feathers : feathers)
+        all.insert(all.end(), system_feathers.begin(), system_feathers.end());
+      measure(all, st.close_pairs_after, st.skin_covered_after);
+      st.seconds_measure += lap(clock);
+    }
+  }
+
+  for (const System& sys : systems_) {
+    const FeatherSystem& fs = *sys.groom;
+    for (std::size_t g = 0; g < sys.groups.size(); ++g) {
+      text.clear();
+      Bounds group_bound;
+      {
+        RibWriter rib(text, options_.rib_format);
+        rib.header();
+        rib.comment("feathers of system \"" + fs.name + "\", group " + std::to_string(g) +
+                    ", frame " + std::to_string(frame));
+        const bool bound_shading = write_feather_binding(rib, groom_, fs, mode);
+        FeatherSet set;
+        set.times = times;
+        set.ribbons = fs.ribbons;
+        set.lod = fs.lod;
+        std::vector<int> pattern_slot(sys.patterns.size(), -1);  // per variation: its index in set.patterns
+        auto flush = [&] {
+          if (set.feathers.empty()) return;
+          const Bounds b = set_bound(set);
+          group_bound.add(b);
+          write_procedural_call(rib, options_, encode_payload(set), b);
+          ++st.procedurals;
+          set.feathers.clear();
+          set.patterns.clear();
+          std::fill(pattern_slot.begin(), pattern_slot.end(), -1);
+        };
+        for (int fi : sys.groups[g]) {
+          Feather& f = feathers[std::size_t(sys.index)][std::size_t(fi)];
+          if (!validate(f, int(times.size())).empty()) {
+            ++st.skipped;
+            continue;
+          }
+          // The payload names only the variations its feathers use.
+          if (!sys.patterns.empty()) {
+            int& slot = pattern_slot[std::size_t(pattern_variation(f.id, sys.patterns.size()))];
+            if (slot < 0) {
+              slot = int(set.patterns.size());
+              set.patterns.push_back(
+                  sys.patterns[std::size_t(pattern_variation(f.id, sys.patterns.size()))]);
+            }
+            f.pattern = slot;
+          }
+          set.feathers.push_back(std::move(f));
+          ++st.feathers;
+          if (int(set.feathers.size()) >= groom_.feathers_per_procedural) flush();
+        }
+        flush();
+        if (bound_shading) rib.request("AttributeEnd");
+      }
+      if (group_bound.empty()) continue;
+      scene_bound.add(group_bound);
+      const std::string archive = stem + "." + std::to_string(sys.index) + "_" + std::to_string(g) + ".rib";
+      std::size_t bytes = 0;
+      if (!write_rib_file(options_.out_dir + "/" + archive, text, options_.rib_compression, bytes,
+                          error))
+        throw InputError(error);
+      st.bytes += bytes;
+      // A studio scene that reads the calls sets no search path of ours: name
+      // the archive absolutely there.
+      const std::string where =
+          options_.archives_only ? absolute(options_.out_dir) + "/" + archive : archive;
+      const char* name[1] = {where.c_str()};
+      callw.request("Procedural").str("DelayedReadArchive").strings(name, 1);
+      write_bound(callw, group_bound);
+      ++st.groups;
+    }
+  }
+  callw.finish();
+
+  std::string& out = kept_text.get().main;
+  out.clear();
+  {
+    RibWriter rib(out, options_.rib_format);
+    rib.header();
+    rib.comment(groom_.name + " frame " + std::to_string(frame) + ": " +
+                std::to_string(st.feathers) + " feathers in " + std::to_string(st.groups) +
+                " groups");
+    if (options_.archives_only) {
+      rib.verbatim(calls);
+    } else {
+      if (!options_.procedural_searchpath.empty()) {
+        const char* sp[1] = {options_.procedural_searchpath.c_str()};
+        rib.request("Option").str("searchpath").str("string procedural").strings(sp, 1);
+      }
+      if (!options_.shader_searchpath.empty()) {
+        const char* sp[1] = {options_.shader_searchpath.c_str()};
+        rib.request("Option").str("searchpath").str("string shader").strings(sp, 1);
+      }
+      const std::string archive_path = options_.archive_searchpath + ":&";
+      const char* ap[1] = {archive_path.c_str()};
+      rib.request("Option").str("searchpath").str("string archive").strings(ap, 1);
+      rib.request("FrameBegin").num(frame);
+      if (!groom_.header.empty()) {
+        std::string header;
+        std::string why;
+        if (!read_file(groom_.header, header, &why))
+          throw InputError(groom_.path + ": header: cannot read " + groom_.header + ": " + why);
+        rib.verbatim(header);
+      } else {
+        write_display(rib, groom_, frame);
+        rib.request("Format").num(groom_.width).num(groom_.height).num(groom_.pixel_aspect);
+        rib.request("PixelSamples").num(float(groom_.pixel_samples)).num(float(groom_.pixel_samples));
+        rib.request("ShadingRate").num(groom_.shading_rate);
+        if (times.size() > 1) rib.request("Shutter").num(times.front()).num(times.back());
+        write_render_options(rib, mode);
+        rib.request("Projection").str("perspective").str("fov").floats(&groom_.fov, 1);
+        write_camera(rib, groom_);
+        rib.request("WorldBegin");
+        write_lights(rib, groom_, mode, maps);
+      }
+      if (groom_.skin) {
+        rib.request("AttributeBegin");
+        rib.comment("the skin");
+        rib.request("Color");
+        write_vec(rib, groom_.skin_color);
+        write_skin_binding(rib, groom_, mode);
+        std::vector<float> st_values;
+        if (mesh.has_uvs() && mesh.polygon_uvs.size() == mesh.polygon_vertices.size()) {
+          // RenderMan's t runs down the texture: t = 1 - v.
+          for (int ui : mesh.polygon_uvs) {
+            const glm::vec2 uv = mesh.uvs[std::size_t(ui)];
+            st_values.insert(st_values.end(), {uv.x, 1.0f - uv.y});
+          }
+        }
+        if (times.size() > 1) rib.request("MotionBegin").floats(times.data(), times.size());
+        for (std::size_t k = 0; k < times.size(); ++k) {
+          std::vector<float> P, N;
+          for (const auto& p : sample_points[k]) P.insert(P.end(), {p.x, p.y, p.z});
+          for (const auto& n : sample_normals[k]) N.insert(N.end(), {n.x, n.y, n.z});
+          rib.request("PointsPolygons").ints(mesh.polygon_sizes.data(), mesh.polygon_sizes.size());
+          rib.ints(mesh.polygon_vertices.data(), mesh.polygon_vertices.size());
+          rib.str("P").floats(P.data(), P.size());
+          rib.str("varying normal N").floats(N.data(), N.size());
+          if (!st_values.empty())
+            rib.str("facevarying float[2] st").floats(st_values.data(), st_values.size());
+        }
+        if (times.size() > 1) rib.request("MotionEnd");
+        rib.request("AttributeEnd");
+      }
+      rib.request("AttributeBegin");
+      rib.comment("the feathers");  // each archive binds its system's shading
+      rib.splice(calls);
+      rib.request("AttributeEnd");
+      rib.request("WorldEnd");
+      rib.request("FrameEnd");
+    }
+  }
+  const std::string main_name = options_.archives_only ? stem + ".feathers.rib" : stem + ".rib";
+  const std::string main_path = options_.out_dir + "/" + main_name;
+  std::size_t bytes = 0;
+  if (!write_rib_file(main_path, out, options_.rib_compression, bytes, error))
+    throw InputError(error);
+  st.bytes += bytes;
+  if (!maps.empty()) {
+    ShadowScene scene;
+    scene.mesh = &mesh;
+    if (groom_.skin) scene.skin_points = &sample_points[0];
+    scene.calls = calls;
+    scene.bound = scene_bound;
+    st.bytes += write_shadow_passes(groom_, options_, frame, maps, scene);
+  }
+
+  if (options_.bake && !options_.archives_only) {
+    BakeOptions bo;
+    bo.procedural_path = options_.bake_procedural_path;
+    bo.archive_path = options_.out_dir;
+    bo.format = options_.rib_format;
+    std::string baked;
+    BakeStats bs;
+    if (!bake_rib(main_path, bo, baked, bs, error)) throw InputError(error);
+    if (bs.procedurals_kept || bs.procedurals_failed || bs.outside_bound)
+      throw InputError(main_path + ": baking failed: " +
+                       (bs.warnings.empty() ? std::string("see messages") : bs.warnings.front()));
+    const std::string baked_path = options_.out_dir + "/" + stem + ".baked.rib";
+    std::size_t baked_bytes = 0;
+    if (!write_rib_file(baked_path, baked, options_.rib_compression, baked_bytes, error))
+      throw InputError(error);
+    st.bytes += baked_bytes;
+  }
+  st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return st;
+}
+
+FEATHERS_NAMESPACE_END
+}  // namespace feathers
