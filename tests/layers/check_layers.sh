@@ -51,6 +51,35 @@ done
 check pattern "$src"/pattern/{shape,mclone,pattern}.cpp "$src"/include/feathers/pattern/{shape,mclone,pattern}.h
 check pattern_tools "$src/pattern/tools.cpp" "$src/include/feathers/pattern/tools.h"
 
+# layer_of TARGET: the layer a feathers library belongs to.
+layer_of() {
+  case $1 in
+    feathers_procedural | feather_detail) echo dso ;;
+    feathers_pattern_tools) echo pattern_tools ;;
+    feathers_*) echo "${1#feathers_}" ;;
+  esac
+}
+
+# Each library's links: target_link_libraries(TARGET ...) in every
+# CMakeLists.txt of the layers, its feathers_* arguments against its layer's.
+for cml in "$src"/{core,ri,pattern,dso,runprogram,io,solvers,frames,preview}/CMakeLists.txt; do
+  while read -r target deps; do
+    layer=$(layer_of "$target")
+    [ -n "$layer" ] || continue
+    ok=" $(allowed "$layer") "
+    for d in $deps; do
+      [ "$d" = feathers_warnings ] && continue
+      used=$(layer_of "$d")
+      if [[ $ok != *" $used "* ]]; then
+        echo "${cml#"$src"/}: $target ($layer) links $d (layer $used)"
+        status=1
+      fi
+    done
+  done < <(tr '\n' ' ' <"$cml" | grep -o 'target_link_libraries([^)]*)' |
+           sed 's/target_link_libraries(//; s/)//' |
+           awk '{ printf "%s", $1; for (i = 2; i <= NF; ++i) if ($i ~ /^feathers?_/) printf " %s", $i; print "" }')
+done
+
 # Every header in include/feathers/ belongs to a layer's folder.
 for h in "$src"/include/feathers/*.h; do
   [ -e "$h" ] && { echo "${h#"$src"/}: a header outside every layer's folder"; status=1; }
