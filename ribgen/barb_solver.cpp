@@ -1,6 +1,7 @@
 #include "feathers/barb_solver.h"
 
 #include "feathers/expand.h"
+#include "feathers/scratch.h"
 
 #include <glm/geometric.hpp>
 
@@ -322,11 +323,19 @@ void apply_moves(Feather& f, const std::vector<PoseMoves>& moves, std::vector<Mo
   }
 }
 
-/// f alone as a set, every pose at its own time, expanded at full detail
-/// (at most `sparse` barbs on its longer side, when positive).
-void expand_alone(const Feather& f, int segments, Expansion& ex, int sparse = 0) {
+/// An expansion and the one-feather set it expands, kept per thread so
+/// that the solves of a frame reuse their memory.
+struct AloneScratch {
   FeatherSet set;
-  set.feathers.push_back(f);
+  Expansion ex;
+};
+
+/// f alone as a set, every pose at its own time, expanded at full detail
+/// (at most `sparse` barbs on its longer side, when positive). `set` is
+/// scratch: whatever it held is replaced.
+void expand_alone(const Feather& f, int segments, FeatherSet& set, Expansion& ex, int sparse = 0) {
+  set.feathers.resize(1);
+  set.feathers[0] = f;
   if (sparse > 0) {
     const int full = std::max(full_barb_count(f, kLeft), full_barb_count(f, kRight));
     if (full > sparse) set.feathers[0].barb_density *= float(sparse) / float(full);
@@ -352,7 +361,9 @@ EmittedSolverStats solve_emitted(Feather& f, const SkinQuery* skins, std::size_t
   check_poses(f, poses);
   EmittedSolverStats stats;
   const float target = 0.5f * std::max(offset, 0.0f);
-  Expansion ex;
+  ScratchLease<AloneScratch> scratch;
+  FeatherSet& set = scratch.get().set;
+  Expansion& ex = scratch.get().ex;
   std::vector<PoseMoves> moves;
   // No CV moves farther, over all rounds, than half the rachis: a
   // barb deep inside another part stays counted rather than stretched.
@@ -364,7 +375,7 @@ EmittedSolverStats solve_emitted(Feather& f, const SkinQuery* skins, std::size_t
     std::vector<PoseMoves>* want = round < kEmittedRounds ? &moves : nullptr;
     // Later rounds ask more, for the barbs that the first rises left inside.
     const float boost = std::min(1.0f + 0.5f * float(round), 3.0f);
-    expand_alone(f, split_barbs ? 4 : 1, ex, sparse);
+    expand_alone(f, split_barbs ? 4 : 1, set, ex, sparse);
     scan(f, ex, skins, target, boost, counts, want, only);
     stats.queries += counts.queries;
     if (round == 0) {
@@ -384,9 +395,10 @@ EmittedSolverStats solve_emitted(Feather& f, const SkinQuery* skins, std::size_t
 std::size_t count_emitted_inside(const Feather& f, const SkinQuery* skins, std::size_t poses,
                                  bool split_barbs) {
   check_poses(f, poses);
-  Expansion ex;
+  ScratchLease<AloneScratch> scratch;
   ScanCounts counts;
-  expand_alone(f, split_barbs ? 4 : 1, ex);
+  Expansion& ex = scratch.get().ex;
+  expand_alone(f, split_barbs ? 4 : 1, scratch.get().set, ex);
   scan(f, ex, skins, 0.0f, 1.0f, counts, nullptr, -1);
   return counts.inside;
 }

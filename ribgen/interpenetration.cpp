@@ -222,6 +222,7 @@ struct Solver {
   // radians: up (toward the skin normal) and down.
   std::vector<float> up, down;
   std::vector<float> rachis_up;  // rise asked of each rachis CV: 4 * i + j
+  FeatherSet one;  // place_vertices()'s scratch: the sparse copy being expanded
   Expansion ex;
 
   bool on_top(std::uint32_t a, std::uint32_t b) const {
@@ -292,9 +293,9 @@ struct Solver {
       if (!which[i] || !present[i]) continue;
       Feather& f = sparse[i];
       f.poses.assign(1, feather(i).poses[pose]);
-      FeatherSet set;
-      set.feathers.assign(1, f);
-      expand(set, control_bound(set), 1e38f, ex);
+      one.feathers.resize(1);
+      one.feathers[0] = f;
+      expand(one, control_bound(one), 1e38f, ex);
       const std::vector<float>& P = ex.barbs.P[0];
       const int curves = int(rows(i, 0) + rows(i, 1));
       buf.world.assign(std::size_t(curves) * kPoints, glm::vec3(0.0f));
