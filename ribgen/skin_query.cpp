@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -496,19 +498,32 @@ void SkinQuery::Impl::build_bvh() {
 
 namespace {
 
+/// The next float above v, as std::nextafter(v, +infinity) gives it, without
+/// the library call: one step of its bits away from zero when positive,
+/// toward zero when negative.
+float next_up(float v) {
+  if (!(v < std::numeric_limits<float>::infinity())) return v;  // +inf, NaN
+  if (v == 0.0f) return std::numeric_limits<float>::denorm_min();
+  std::uint32_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  bits = v > 0.0f ? bits + 1u : bits - 1u;
+  std::memcpy(&v, &bits, sizeof bits);
+  return v;
+}
+
 /// The radius a point query keeps around a triangle found at squared
 /// distance d2: a relative 1e-6 and `slack` more, rounded up to a float, so
 /// that no triangle as near is culled.
 float search_radius(double d2, double slack) {
   const double radius = std::sqrt(d2) * (1.0 + 1e-6) + slack;
-  return std::nextafter(float(radius), std::numeric_limits<float>::infinity());
+  return next_up(float(radius));
 }
 
 /// farther()'s reach2 for a best so far at squared distance d2: (sqrt(d2) +
 /// margin)^2, rounded up to a float.
 float reach2(double d2, float margin) {
   const double r = std::sqrt(d2) + double(margin);
-  return std::nextafter(float(r * r), std::numeric_limits<float>::infinity());
+  return next_up(float(r * r));
 }
 
 }  // namespace
