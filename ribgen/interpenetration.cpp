@@ -59,7 +59,7 @@ class Sheets {
     embree::clear_error();
     scene_ = rtcNewScene(device);
     check(device, "rtcNewScene");
-    rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_LOW);
+    rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_MEDIUM);
     RTCGeometry mesh = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_GRID);
     check(device, "rtcNewGeometry");
     // Embree reads 16 bytes per vertex: the caller's array holds one more
