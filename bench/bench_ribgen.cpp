@@ -1,10 +1,18 @@
 // ribgen's time and bytes per frame: the example creature, and 10,000
 // feathers on a 100,000-triangle mesh (a UV sphere made here), without the
-// solvers, with the default ones and with all of them; and the example
-// without solvers in each RIB encoding (ASCII, binary, either gzipped).
+// solvers, with the default ones and with all of them, and with all of them
+// and the measures (RibgenOptions::measure); and the example without
+// solvers in each RIB encoding (ASCII, binary, either gzipped).
 // Generator::write_frame is timed, files and all, into a temporary
 // folder; follicle placement and a first frame happen once, outside the
 // timing.
+//
+//   bench_ribgen --write-sphere DIR FRAMES
+//
+// writes the 10,000-feather workload instead (sphere.obj, sphere.pc2 of
+// FRAMES frames and sphere.groom.json, every solver on) into DIR, for runs
+// of ribgen itself over a range (bench/run.sh: frames per second by thread
+// count, peak memory by range length).
 #include "feathers/cache.h"
 #include "feathers/groom.h"
 #include "feathers/ribgen.h"
@@ -13,6 +21,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -33,9 +42,11 @@ struct TempDir {
   ~TempDir() { fs::remove_all(path); }
 };
 
-/// A UV sphere of `rings` x `segments` quads (two triangles each), and two
-/// frames of a gentle squash.
-void write_sphere(const fs::path& dir, int rings, int segments) {
+/// A UV sphere of `rings` x `segments` quads (two triangles each), and
+/// `frames` frames of a gentle squash (frame 1 the sphere itself); its groom
+/// with the default solvers, or with every one on.
+void write_sphere(const fs::path& dir, int rings, int segments, int frames = 2,
+                  bool every_solver = false) {
   Mesh m;
   const float pi = 3.14159265358979f;
   for (int j = 0; j <= rings; ++j)
@@ -56,22 +67,35 @@ void write_sphere(const fs::path& dir, int rings, int segments) {
       }
     }
   write_obj((dir / "sphere.obj").string(), m, m.points);
-  std::vector<std::vector<glm::vec3>> frames(2, m.points);
-  for (auto& p : frames[1]) p.y *= 0.97f;
-  write_pc2((dir / "sphere.pc2").string(), frames, 1.0f, 1.0f);
+  std::vector<std::vector<glm::vec3>> cache(std::size_t(frames), m.points);
+  // Frame 2 (the timed one) squashed by 3%; the later ones breathe between
+  // the two.
+  for (int f = 1; f < frames; ++f) {
+    const float squash = f == 1 ? 0.97f : 0.985f - 0.015f * std::cos(0.5f * float(f - 1));
+    for (auto& p : cache[std::size_t(f)]) p.y *= squash;
+  }
+  write_pc2((dir / "sphere.pc2").string(), cache, 1.0f, 1.0f);
   std::ofstream g(dir / "sphere.groom.json");
-  g << R"({"cache": {"rest": "sphere.obj", "pc2": "sphere.pc2"}, "frames": "1-2", "name": "sphere",
-  "systems": [{"name": "body", "length": 0.1, "spacing": 0.288, "barbs": 60, "inclination": 20}]})";
+  g << R"({"cache": {"rest": "sphere.obj", "pc2": "sphere.pc2"}, "frames": "1-)" << frames
+    << R"(", "name": "sphere",
+  "systems": [{"name": "body", "length": 0.1, "spacing": 0.288, "barbs": 60, "inclination": 20}])";
+  if (every_solver)
+    g << R"(,
+  "solvers": {"slide": {"enabled": true}, "interpenetration": {"enabled": true},
+              "dynamics": {"enabled": true}})";
+  g << "}";
 }
 
 /// Times write_frame with the groom's solvers (the barb solver and coherent
 /// frames by default), with every solver switched off, or with every one on
 /// (barbs, coherence, slide, interpenetration and dynamics).
 void run(benchmark::State& state, const std::string& groom_path, int frame, long solvers,
-         RibFormat format = RibFormat::kAscii, RibCompression compression = RibCompression::kNone) {
+         RibFormat format = RibFormat::kAscii, RibCompression compression = RibCompression::kNone,
+         bool measure = false) {
   TempDir out;
   RibgenOptions options;
   options.out_dir = out.path.string();
+  options.measure = measure;
   options.rib_format = format;
   options.rib_compression = compression;
   Groom groom = read_groom(groom_path);
@@ -111,11 +135,29 @@ void BM_RibgenExampleEncoding(benchmark::State& state) {
       state.range(1) ? RibCompression::kGzip : RibCompression::kNone);
 }
 
-void BM_Ribgen10kFeathersOn100kTriangles(benchmark::State& state) {
+// The example with every solver on and the measures (RibgenOptions::
+// measure), against BM_RibgenExample/2 without them.
+void BM_RibgenExampleMeasure(benchmark::State& state) {
+  run(state, std::string(FEATHERS_SOURCE_DIR) + "/examples/bird.groom.json", 12, 2,
+      RibFormat::kAscii, RibCompression::kNone, true);
+}
+
+const fs::path& sphere_dir() {
   static TempDir dir;
   static const bool made = (write_sphere(dir.path, 224, 224), true);
   (void)made;
-  run(state, (dir.path / "sphere.groom.json").string(), 2, state.range(0));
+  return dir.path;
+}
+
+void BM_Ribgen10kFeathersOn100kTriangles(benchmark::State& state) {
+  run(state, (sphere_dir() / "sphere.groom.json").string(), 2, state.range(0));
+}
+
+// Likewise with every solver on and the measures, against
+// BM_Ribgen10kFeathersOn100kTriangles/2.
+void BM_Ribgen10kMeasure(benchmark::State& state) {
+  run(state, (sphere_dir() / "sphere.groom.json").string(), 2, 2, RibFormat::kAscii,
+      RibCompression::kNone, true);
 }
 
 // Argument: 0 without solvers, 1 with the groom's default solvers, 2 with
@@ -128,13 +170,31 @@ BENCHMARK(BM_RibgenExampleEncoding)
     ->Args({1, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+BENCHMARK(BM_RibgenExampleMeasure)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Ribgen10kFeathersOn100kTriangles)
     ->Arg(0)
     ->Arg(1)
     ->Arg(2)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+BENCHMARK(BM_Ribgen10kMeasure)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  if (argc == 4 && std::string(argv[1]) == "--write-sphere") {
+    const int frames = std::atoi(argv[3]);
+    if (frames < 2) {
+      std::fprintf(stderr, "bench_ribgen: --write-sphere DIR FRAMES: at least 2 frames\n");
+      return 1;
+    }
+    fs::create_directories(argv[2]);
+    write_sphere(argv[2], 224, 224, frames, true);
+    return 0;
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -6,6 +6,10 @@
 #
 #   bash bench/run.sh            # the whole suite, a few minutes
 #   FEATHERS_BENCH_QUICK=1 bash bench/run.sh   # one repetition, no 10k ribgen runs
+#
+# The 10,000-feather rows also run ribgen itself on the same sphere (written
+# by bench_ribgen --write-sphere): frames per second with 1 and 2 threads
+# (on cores 0 and 1) and the peak memory of a short and a long range.
 set -euo pipefail
 src=$(cd "$(dirname "$0")/.." && pwd)
 build=${FEATHERS_BENCH_BUILD:-$src/build-bench}
@@ -68,21 +72,71 @@ row "feather_detail Subdivide, barbs/s (static ribbons)" "$(fmt "$dso" 1e-6 1) M
     "naive per-barb $(fmt "$naive" 1e-6 1) M ($(ratio "$dso" "$naive"))" "faster than the naive baseline"
 row "RIB writer, MB/s" "$(fmt "$rib" 1e-6 0)" "printf(\"%g\") $(fmt "$printf_" 1e-6 0) ($(ratio "$rib" "$printf_"))" \
     "faster than printf, and exact"
+ex_off=$(value bench_ribgen "BM_RibgenExample/0/real_time" s/frame)
 for arg in 0 1 2; do
   # The example's own groom turns every solver on.
   label=("solvers off" "its groom's solvers (every one on)" "every solver on")
   ex=$(value bench_ribgen "BM_RibgenExample/$arg/real_time" s/frame)
   n=$(value bench_ribgen "BM_RibgenExample/$arg/real_time" feathers)
-  row "ribgen, example ($(fmt "$n" 1 0) feathers), s/frame, ${label[$arg]}" "$(fmt "$ex" 1 3)" "-" "-"
+  base="-" target="-"
+  if [ "$arg" = 2 ]; then
+    base="solvers off $(fmt "$ex_off" 1 3) ($(ratio "$ex" "$ex_off"))" target="at most 0.1 s"
+  fi
+  row "ribgen, example ($(fmt "$n" 1 0) feathers), s/frame, ${label[$arg]}" "$(fmt "$ex" 1 3)" "$base" "$target"
 done
+ex_all=$(value bench_ribgen "BM_RibgenExample/2/real_time" s/frame)
+ex_measure=$(value bench_ribgen "BM_RibgenExampleMeasure/real_time" s/frame)
+row "ribgen, example, s/frame, every solver on and --measure" "$(fmt "$ex_measure" 1 3)" \
+    "without --measure $(fmt "$ex_all" 1 3) ($(ratio "$ex_measure" "$ex_all"))" "at most 2x"
 if [ "$quick" != 1 ]; then
+  big_off=$(value bench_ribgen "BM_Ribgen10kFeathersOn100kTriangles/0/real_time" s/frame)
   for arg in 0 1 2; do
     label=("solvers off" "default solvers" "every solver on")
     big=$(value bench_ribgen "BM_Ribgen10kFeathersOn100kTriangles/$arg/real_time" s/frame)
-    target="-"
-    [ "$arg" = 2 ] && target="under 1 s"
-    row "ribgen, 10,000 feathers on 100,000 triangles, s/frame, ${label[$arg]}" "$(fmt "$big" 1 3)" "-" "$target"
+    base="-" target="-"
+    if [ "$arg" = 2 ]; then
+      base="solvers off $(fmt "$big_off" 1 3) ($(ratio "$big" "$big_off"))" target="at most 0.5 s"
+    fi
+    row "ribgen, 10,000 feathers on 100,000 triangles, s/frame, ${label[$arg]}" "$(fmt "$big" 1 3)" "$base" "$target"
   done
+  big_all=$(value bench_ribgen "BM_Ribgen10kFeathersOn100kTriangles/2/real_time" s/frame)
+  big_measure=$(value bench_ribgen "BM_Ribgen10kMeasure/real_time" s/frame)
+  row "ribgen, 10,000 feathers, s/frame, every solver on and --measure" "$(fmt "$big_measure" 1 3)" \
+      "without --measure $(fmt "$big_all" 1 3) ($(ratio "$big_measure" "$big_all"))" "at most 2x"
+
+  # ribgen itself over a range of the same sphere (9 frames, every solver
+  # on): frames per second written with 1 and 2 threads from saved states,
+  # and the peak resident memory of a whole run (simulation and frames) over
+  # a short and a long range, one thread.
+  sph="$tmp/sphere"
+  "$build/bench/bench_ribgen" --write-sphere "$sph" 9
+  ribgen_sphere() { (cd "$sph" && "$@" "$build/bin/ribgen" sphere.groom.json -q) >/dev/null 2>&1; }
+  seconds() {
+    local t0 t1
+    t0=$(date +%s.%N)
+    "$@"
+    t1=$(date +%s.%N)
+    awk -v a="$t0" -v b="$t1" 'BEGIN { print b - a }'
+  }
+  both=()
+  if [ ${#pin[@]} -gt 0 ] && taskset -c 0,1 true 2>/dev/null; then both=(taskset -c 0,1); fi
+  ribgen_sphere "${pin[@]}" --frames 1-9 --out "$sph/out" --simulate-only --threads 1
+  s1=$(seconds ribgen_sphere "${pin[@]}" --frames 2-9 --out "$sph/out" --reuse-dynamics --threads 1)
+  s2=$(seconds ribgen_sphere "${both[@]}" --frames 2-9 --out "$sph/out" --reuse-dynamics --threads 2)
+  fps1=$(awk -v s="$s1" 'BEGIN { print 8 / s }')
+  fps2=$(awk -v s="$s2" 'BEGIN { print 8 / s }')
+  row "ribgen, 10,000 feathers, every solver on, frames/s over 8 frames, 2 threads" "$(fmt "$fps2" 1 2)" \
+      "1 thread $(fmt "$fps1" 1 2) ($(ratio "$fps2" "$fps1"))" "up to 2x (2 cores)"
+  peak() {
+    if [ -x /usr/bin/time ]; then
+      (cd "$sph" && /usr/bin/time -f %M "${pin[@]}" "$build/bin/ribgen" sphere.groom.json -q \
+         --threads 1 --frames "$1" --out "$sph/mem_$1" 2>&1 >/dev/null | tail -n 1)
+    fi
+  }
+  short=$(peak 1-2)
+  long=$(peak 1-9)
+  row "ribgen, 10,000 feathers, every solver on, peak memory, MB, frames 1-9" "$(fmt "$long" 1e-3 0)" \
+      "frames 1-2 $(fmt "$short" 1e-3 0) ($(ratio "$long" "$short"))" "no growth with the range"
 fi
 row "RIB bytes, example frame 1 with procedurals" "$proc_bytes" "baked flat $flat_bytes ($(ratio "$flat_bytes" "$proc_bytes") larger)" "-"
 # The example's frame 12 (solvers off) in each RIB encoding: bytes of every
