@@ -110,7 +110,15 @@ if [ "$quick" != 1 ]; then
   # a short and a long range, one thread.
   sph="$tmp/sphere"
   "$build/bench/bench_ribgen" --write-sphere "$sph" 9
-  ribgen_sphere() { (cd "$sph" && "$@" "$build/bin/ribgen" sphere.groom.json -q) >/dev/null 2>&1; }
+  # ribgen_sphere CPUS ARGS...: ribgen on the sphere, on the cores CPUS names
+  # ("1", "0,1"; anything else: wherever it runs).
+  ribgen_sphere() {
+    local cpus=$1
+    shift
+    local on=()
+    if [ ${#pin[@]} -gt 0 ] && taskset -c "$cpus" true 2>/dev/null; then on=(taskset -c "$cpus"); fi
+    (cd "$sph" && "${on[@]}" "$build/bin/ribgen" sphere.groom.json -q "$@") >/dev/null 2>&1
+  }
   seconds() {
     local t0 t1
     t0=$(date +%s.%N)
@@ -118,11 +126,9 @@ if [ "$quick" != 1 ]; then
     t1=$(date +%s.%N)
     awk -v a="$t0" -v b="$t1" 'BEGIN { print b - a }'
   }
-  both=()
-  if [ ${#pin[@]} -gt 0 ] && taskset -c 0,1 true 2>/dev/null; then both=(taskset -c 0,1); fi
-  ribgen_sphere "${pin[@]}" --frames 1-9 --out "$sph/out" --simulate-only --threads 1
-  s1=$(seconds ribgen_sphere "${pin[@]}" --frames 2-9 --out "$sph/out" --reuse-dynamics --threads 1)
-  s2=$(seconds ribgen_sphere "${both[@]}" --frames 2-9 --out "$sph/out" --reuse-dynamics --threads 2)
+  ribgen_sphere 1 --frames 1-9 --out "$sph/out" --simulate-only --threads 1
+  s1=$(seconds ribgen_sphere 1 --frames 2-9 --out "$sph/out" --reuse-dynamics --threads 1)
+  s2=$(seconds ribgen_sphere 0,1 --frames 2-9 --out "$sph/out" --reuse-dynamics --threads 2)
   fps1=$(awk -v s="$s1" 'BEGIN { print 8 / s }')
   fps2=$(awk -v s="$s2" 'BEGIN { print 8 / s }')
   row "ribgen, 10,000 feathers, every solver on, frames/s over 8 frames, 2 threads" "$(fmt "$fps2" 1 2)" \
