@@ -1,12 +1,14 @@
 # bench_subdivide: feather_detail's Subdivide, loaded as a renderer loads it,
-# against a naive per-barb baseline on the same fixed workload. Run it pinned
+# against the published procedural written directly (published_procedural.h)
+# and a naive per-barb baseline, on a fixed workload and on the payloads of
+# the example's frame 1 (written by ribgen's library at start). Run it pinned
 # to one core, e.g.
 #   taskset -c 1 bench/bench_subdivide --benchmark_repetitions=3
-add_executable(bench_subdivide bench_subdivide.cpp)
-target_link_libraries(bench_subdivide PRIVATE feathers_ri feathers_core feathers_pattern feathers_warnings
-                      benchmark::benchmark ${CMAKE_DL_LIBS})
+add_executable(bench_subdivide bench_subdivide.cpp published_procedural.cpp)
+target_link_libraries(bench_subdivide PRIVATE feathers_ribgen feathers_ri feathers_core feathers_pattern
+                      feathers_warnings benchmark::benchmark ${CMAKE_DL_LIBS})
 target_compile_definitions(bench_subdivide PRIVATE
-  FEATHERS_DSO_PATH="$<TARGET_FILE:feather_detail>")
+  FEATHERS_DSO_PATH="$<TARGET_FILE:feather_detail>" FEATHERS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(bench_subdivide feather_detail)
 
 # bench_bezier: De Casteljau against the Bernstein form.

@@ -19,11 +19,16 @@
 // page faults per iteration: memory the allocator handed back to the system
 // and that the next iteration faults in again). After the table, each
 // benchmark's barb rate is printed with its ratio to the baseline's.
+#include "published_procedural.h"
+
 #include "feathers/expand.h"
+#include "feathers/groom.h"
 #include "feathers/pattern.h"
 #include "feathers/pattern_shape.h"
 #include "feathers/payload.h"
 #include "feathers/procedural_host.h"
+#include "feathers/rib_reader.h"
+#include "feathers/ribgen.h"
 #include "feathers/ri_stub.h"
 #include "feathers/vane.h"
 
@@ -36,7 +41,10 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <map>
+#include <sstream>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -354,6 +362,212 @@ void BM_NaiveBaseline(benchmark::State& state) {
 
 BENCHMARK(BM_NaiveBaseline)->Unit(benchmark::kMicrosecond);
 
+// The published procedural written directly (published_procedural.h), on
+// the same workload: Subdivide alone, the payload converted once.
+void BM_PublishedBaseline(benchmark::State& state) {
+  bench::PublishedData* data = bench::published_convert(workload(1, true).payload.c_str());
+  if (!data) {
+    state.SkipWithError("the published port could not read the workload");
+    return;
+  }
+  ri::CountingTarget target;
+  const double faults = page_faults();
+  {
+    ri::TargetScope scope(target);
+    for (auto _ : state) bench::published_subdivide(data);
+  }
+  report(state, target, double(bench::published_barbs(data)) * double(state.iterations()),
+         page_faults() - faults);
+  bench::published_free(data);
+}
+
+BENCHMARK(BM_PublishedBaseline)->Unit(benchmark::kMicrosecond);
+
+// The example creature's own payloads, as a renderer meets them.
+
+/// Where the example's frame is written, kept apart from any object with a
+/// destructor so that the exit handler can still read it.
+char g_example_dir[256] = "";
+void remove_example_dir() {
+  std::error_code ec;
+  std::filesystem::remove_all(g_example_dir, ec);
+}
+
+/// Frame 1 of the example creature (examples/bird.groom.json with its own
+/// solvers, as ribgen writes it) written once into a temporary folder that
+/// is removed at exit, and the payloads of its archives: those naming no
+/// pattern (contour feathers and down: static ribbons), and those whose
+/// feathers are coloured by a pattern file (the flight feathers).
+struct ExamplePayloads {
+  std::vector<std::string> plain, patterned;
+};
+const ExamplePayloads& example_payloads() {
+  static const ExamplePayloads payloads = [] {
+    namespace fs = std::filesystem;
+    std::string dir = (fs::temp_directory_path() / "bench-subdivide-XXXXXX").string();
+    if (!::mkdtemp(dir.data())) {
+      std::fprintf(stderr, "bench_subdivide: cannot make a temporary folder\n");
+      std::exit(1);
+    }
+    std::snprintf(g_example_dir, sizeof g_example_dir, "%s", dir.c_str());
+    std::atexit(remove_example_dir);
+    RibgenOptions options;
+    options.out_dir = dir;
+    const Groom groom = read_groom(std::string(FEATHERS_SOURCE_DIR) + "/examples/bird.groom.json");
+    const Generator gen(groom, options);
+    if (gen.simulated()) gen.simulate(gen.simulation_start(), 1);
+    gen.write_frame(1);
+    const std::string main_file = fs::path(gen.frame_file(1)).filename().string();
+    std::vector<fs::path> archives;
+    for (const auto& e : fs::directory_iterator(dir))
+      if (e.is_regular_file() && e.path().extension() == ".rib" &&
+          e.path().filename().string() != main_file)
+        archives.push_back(e.path());
+    std::sort(archives.begin(), archives.end());
+    ExamplePayloads out;
+    for (const fs::path& path : archives) {
+      std::ifstream in(path, std::ios::binary);
+      std::stringstream text;
+      text << in.rdbuf();
+      const std::string bytes = text.str();
+      RibReader reader(bytes, path.string());
+      const bool read = reader.read([&](const RibRequest& r) {
+        if (r.name == "Procedural" && r.args.size() >= 2 && r.args[0].text == "DynamicLoad" &&
+            r.args[1].strings.size() == 2) {
+          const std::string& payload = r.args[1].strings[1];
+          const DecodeResult d = decode_payload(payload);
+          bool patterned = false;
+          for (const Feather& f : d.set.feathers) patterned = patterned || f.pattern >= 0;
+          (patterned ? out.patterned : out.plain).push_back(payload);
+        }
+        return true;
+      });
+      if (!read) {
+        std::fprintf(stderr, "bench_subdivide: %s\n", reader.error().c_str());
+        std::exit(1);
+      }
+    }
+    if (out.plain.empty() || out.patterned.empty()) {
+      std::fprintf(stderr, "bench_subdivide: the example's frame has no payloads of some kind\n");
+      std::exit(1);
+    }
+    return out;
+  }();
+  return payloads;
+}
+
+enum class Kind { kPlain, kPatterned };
+const std::vector<std::string>& example(Kind kind) {
+  return kind == Kind::kPlain ? example_payloads().plain : example_payloads().patterned;
+}
+
+/// What of a renderer's work on each payload is timed.
+enum class Part {
+  kWhole,      ///< ConvertParameters, Subdivide at RI_INFINITY, Free
+  kDecode,     ///< ConvertParameters and Free
+  kSubdivide,  ///< Subdivide alone, every payload converted beforehand
+};
+
+/// The barbs feather_detail emits for the payloads at full detail.
+double example_barbs(const ri::ProceduralDso& dso, const std::vector<std::string>& payloads) {
+  ri::CountingTarget target;
+  ri::TargetScope scope(target);
+  for (const std::string& p : payloads) {
+    const RtPointer data = dso.convert(p.c_str());
+    if (data) dso.subdivide(data, RI_INFINITY);
+    dso.free(data);
+  }
+  return double(target.curves) - double(payloads.size());  // one rachis per payload
+}
+
+/// feather_detail on every payload of the example's frame of one kind, as a
+/// renderer runs it; barbs/s counts the barbs emitted at full detail over
+/// the time of the part measured.
+void BM_Example(benchmark::State& state, Kind kind, Part part) {
+  ri::ProceduralDso dso;
+  if (!dso.open(dso_path())) {
+    state.SkipWithError(dso.error().c_str());
+    return;
+  }
+  const std::vector<std::string>& payloads = example(kind);
+  const double barbs = example_barbs(dso, payloads);
+  std::vector<RtPointer> converted;
+  if (part == Part::kSubdivide)
+    for (const std::string& p : payloads) converted.push_back(dso.convert(p.c_str()));
+  ri::CountingTarget target;
+  const double faults = page_faults();
+  {
+    ri::TargetScope scope(target);
+    for (auto _ : state) {
+      if (part == Part::kSubdivide) {
+        for (const RtPointer data : converted) dso.subdivide(data, RI_INFINITY);
+        continue;
+      }
+      for (const std::string& p : payloads) {
+        const RtPointer data = dso.convert(p.c_str());
+        if (part == Part::kWhole) dso.subdivide(data, RI_INFINITY);
+        dso.free(data);
+      }
+    }
+  }
+  const double new_faults = page_faults() - faults;
+  for (const RtPointer data : converted) dso.free(data);
+  state.counters["faults/iter"] = new_faults / double(state.iterations());
+  state.counters["barbs/s"] =
+      benchmark::Counter(barbs * double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["payloads"] = double(payloads.size());
+  state.counters["barbs/payload"] = barbs / double(payloads.size());
+  if (!target.errors().empty()) state.SkipWithError(target.errors().front().c_str());
+}
+
+/// The published procedural on the same payloads, converted, subdivided and
+/// freed as a renderer would.
+void BM_PublishedExample(benchmark::State& state, Kind kind) {
+  const std::vector<std::string>& payloads = example(kind);
+  double barbs = 0.0;
+  for (const std::string& p : payloads) {
+    bench::PublishedData* data = bench::published_convert(p.c_str());
+    if (!data) {
+      state.SkipWithError("the published port could not read an example payload");
+      return;
+    }
+    barbs += double(bench::published_barbs(data));
+    bench::published_free(data);
+  }
+  ri::CountingTarget target;
+  const double faults = page_faults();
+  {
+    ri::TargetScope scope(target);
+    for (auto _ : state)
+      for (const std::string& p : payloads) {
+        bench::PublishedData* data = bench::published_convert(p.c_str());
+        bench::published_subdivide(data);
+        bench::published_free(data);
+      }
+  }
+  state.counters["faults/iter"] = (page_faults() - faults) / double(state.iterations());
+  state.counters["barbs/s"] =
+      benchmark::Counter(barbs * double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["payloads"] = double(payloads.size());
+  state.counters["barbs/payload"] = barbs / double(payloads.size());
+  if (!target.errors().empty()) state.SkipWithError(target.errors().front().c_str());
+}
+
+BENCHMARK_CAPTURE(BM_Example, plain, Kind::kPlain, Part::kWhole)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Example, plain_decode, Kind::kPlain, Part::kDecode)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Example, plain_subdivide, Kind::kPlain, Part::kSubdivide)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_PublishedExample, plain, Kind::kPlain)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Example, patterned, Kind::kPatterned, Part::kWhole)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Example, patterned_decode, Kind::kPatterned, Part::kDecode)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Example, patterned_subdivide, Kind::kPatterned, Part::kSubdivide)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_PublishedExample, patterned, Kind::kPatterned)
+    ->Unit(benchmark::kMicrosecond);
+
 /// The console table, then each benchmark's barb rate and its ratio to the
 /// baseline's (medians when repeated, else the mean of the runs).
 class RatioReporter : public benchmark::ConsoleReporter {
@@ -378,22 +592,36 @@ class RatioReporter : public benchmark::ConsoleReporter {
   void Finalize() override {
     ConsoleReporter::Finalize();
     std::ostream& out = GetOutputStream();
-    const auto base = rates_.find("BM_NaiveBaseline");
     out << "\nBarbs per second (" << (any_median() ? "median of repetitions" : "mean of runs")
-        << ") and ratio to BM_NaiveBaseline:\n";
+        << ") and ratio to the baseline of the same workload:\n";
     for (const auto& [name, rate] : rates_) {
-      char line[160];
-      int n = std::snprintf(line, sizeof line, "  %-45s %9.2f M barbs/s", name.c_str(),
+      char line[200];
+      int n = std::snprintf(line, sizeof line, "  %-40s %9.2f M barbs/s", name.c_str(),
                             rate.value() * 1e-6);
+      const auto base = rates_.find(baseline_of(name));
       if (base != rates_.end() && base->second.value() > 0.0 && n > 0 && n < int(sizeof line))
-        std::snprintf(line + n, sizeof line - std::size_t(n), "   ours / baseline = %6.2f",
-                      rate.value() / base->second.value());
+        std::snprintf(line + n, sizeof line - std::size_t(n), "   / %-28s = %6.2f",
+                      base->first.c_str(), rate.value() / base->second.value());
       out << line << "\n";
     }
     out.flush();
   }
 
  private:
+  /// The baseline a benchmark is read against: the published procedural on
+  /// the same payloads (BM_PublishedExample for the example's, else
+  /// BM_PublishedBaseline), and the naive one for that.
+  static std::string baseline_of(const std::string& name) {
+    const std::string example = "BM_Example/";
+    if (name.compare(0, example.size(), example) == 0) {
+      const std::string kind = name.substr(example.size());
+      return "BM_PublishedExample/" + kind.substr(0, kind.find('_'));
+    }
+    if (name.compare(0, 13, "BM_Subdivide/") == 0) return "BM_PublishedBaseline";
+    if (name == "BM_PublishedBaseline") return "BM_NaiveBaseline";
+    return "";
+  }
+
   struct Rate {
     double median = -1.0;
     double sum = 0.0;
