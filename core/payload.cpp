@@ -6,7 +6,9 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
+#include <limits>
 #include <new>
 
 namespace feathers {
@@ -30,6 +32,38 @@ void put(std::string& out, const Cubic3& c) {
 }
 
 bool is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
+
+/// Appends the decimal digits from s[p] on to w (w = 10 w + digit, modulo
+/// 2^64), eight at a time where it can; the position after the last digit.
+/// The caller counts the digits and gives up on more than w can hold.
+std::size_t digits_at(const char* s, std::size_t p, std::size_t n, std::uint64_t& w) {
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+  constexpr std::uint64_t kHigh = 0xF0F0F0F0F0F0F0F0ull, kZeros = 0x3030303030303030ull;
+  while (p + 8 <= n) {
+    std::uint64_t chunk;
+    std::memcpy(&chunk, s + p, 8);  // the first character in the lowest byte
+    // Every byte 0x30 .. 0x39: its high nibble 3, and still 3 after adding 6.
+    if ((chunk & kHigh) != kZeros || ((chunk + 0x0606060606060606ull) & kHigh) != kZeros) break;
+    chunk -= kZeros;
+    // Pairs: byte 2k holds 10 d(2k) + d(2k+1).
+    chunk = chunk * 10 + (chunk >> 8);
+    // Bytes 0, 2, 4, 6 hold the pairs p0 .. p3: 10^6 p0 + 10^4 p1 + 100 p2 + p3
+    // lands in the high half of the sum (the low halves cannot carry).
+    const std::uint64_t even = chunk & 0x000000FF000000FFull;
+    const std::uint64_t odd = (chunk >> 16) & 0x000000FF000000FFull;
+    const std::uint64_t eight =
+        (even * (100 + (std::uint64_t(1000000) << 32)) + odd * (1 + (std::uint64_t(10000) << 32))) >>
+        32;
+    w = w * 100000000 + eight;
+    p += 8;
+  }
+#endif
+  while (p < n && unsigned(s[p]) - '0' < 10) {
+    w = w * 10 + unsigned(s[p] - '0');
+    ++p;
+  }
+  return p;
+}
 
 /// A cursor over the payload. Tokens are views into the text: nothing is
 /// allocated per token.
@@ -60,6 +94,84 @@ class Reader {
     start_ = begin;
     pos_ = begin + n;
     out = text_.substr(begin, n);
+    return true;
+  }
+
+  /// The next token as a float, when it is a plain decimal number (digits,
+  /// an optional fraction and exponent) that the exact fast path below
+  /// reads as std::from_chars would, and within `limit` in magnitude. False,
+  /// with nothing consumed, for anything else: the caller then reads the
+  /// token with std::from_chars, which also explains what is wrong.
+  ///
+  /// The fast path (Clinger's): the decimal significand w, at most 19
+  /// digits, and the power of ten e; when w <= 2^53 and |e| <= 22 both are
+  /// exact doubles and w * 10^e (or w / 10^-e) is the correctly rounded
+  /// double of the exact value. Rounding that double to float gives the
+  /// float nearest the exact value unless the double lies exactly halfway
+  /// between two floats (then the exact value may lie on either side), so
+  /// that case, and any result outside the normal floats, goes to
+  /// std::from_chars.
+  bool fast_float(float& v, float limit) {
+    std::size_t p = pos_;
+    const std::size_t n = text_.size();
+    const char* s = text_.data();
+    while (p < n && is_space(s[p])) ++p;
+    const std::size_t begin = p;
+    const bool negative = p < n && s[p] == '-';
+    if (negative) ++p;
+    // The significand w: the digits after any leading zeros, integer part
+    // then fraction; exponent counts the fraction's digits.
+    std::uint64_t w = 0;
+    int exponent = 0;
+    const std::size_t lead = p;
+    while (p < n && s[p] == '0') ++p;
+    std::size_t first = p;  // the first significant digit, once there is one
+    p = digits_at(s, p, n, w);
+    bool any = p > lead;
+    if (p < n && s[p] == '.') {
+      const std::size_t fraction = ++p;
+      if (w == 0) {
+        while (p < n && s[p] == '0') ++p;
+        first = p;
+      }
+      p = digits_at(s, p, n, w);
+      any = any || p > fraction;
+      exponent = -int(p - fraction);
+      if (p - first - (first < fraction ? 1 : 0) > 19) return false;
+    } else if (p - first > 19) {
+      return false;
+    }
+    if (!any) return false;
+    if (p < n && (s[p] == 'e' || s[p] == 'E')) {
+      ++p;
+      const bool down = p < n && s[p] == '-';
+      if (p < n && (s[p] == '-' || s[p] == '+')) ++p;
+      int e = 0, count = 0;
+      while (p < n && unsigned(s[p]) - '0' < 10 && count < 4) {
+        e = e * 10 + (s[p++] - '0');
+        ++count;
+      }
+      if (count == 0 || count == 4) return false;
+      exponent += down ? -e : e;
+    }
+    if (p < n && !is_space(s[p])) return false;
+    float f = 0.0f;
+    if (w != 0) {
+      static constexpr double kTens[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                           1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                           1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+      if (w > (std::uint64_t(1) << 53) || exponent < -22 || exponent > 22) return false;
+      const double d = exponent < 0 ? double(w) / kTens[-exponent] : double(w) * kTens[exponent];
+      std::uint64_t bits;
+      std::memcpy(&bits, &d, sizeof bits);
+      // Halfway between two floats: the 29 bits below a float's last are 1000...0.
+      if ((bits & ((std::uint64_t(1) << 29) - 1)) == (std::uint64_t(1) << 28)) return false;
+      if (!(d >= double(std::numeric_limits<float>::min()) && d <= double(limit))) return false;
+      f = float(d);
+    }
+    v = negative ? -f : f;
+    start_ = begin;
+    pos_ = p;
     return true;
   }
 
@@ -130,6 +242,7 @@ class Decoder {
 
   bool read_float(float& v, const char* field) {
     ctx_.field = field;
+    if (in_.fast_float(v, Limits::kMaxMagnitude)) return true;
     const std::string_view tok = in_.next();
     const char* b = tok.data();
     const char* e = b + tok.size();

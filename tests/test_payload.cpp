@@ -8,7 +8,10 @@
 
 #include <atomic>
 #include <cfloat>
+#include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <limits>
@@ -814,6 +817,72 @@ TEST(PayloadMutation, RandomEditsDecodeToErrorsOrValidSets) {
   // Both outcomes are exercised.
   EXPECT_GT(ok, 100);
   EXPECT_GT(failed, 1000);
+}
+
+// The decoder reads plain decimal numbers by a fast path of its own and
+// hands the rest to std::from_chars: whatever the spelling, it must give
+// exactly the float std::from_chars gives, and refuse what it refuses.
+TEST(PayloadNumbers, ReadExactlyAsFromChars) {
+  std::mt19937_64 rng(307);
+  const auto digits = [&](int n) {
+    std::string s;
+    for (int i = 0; i < n; ++i) s.push_back(char('0' + rng() % 10));
+    return s;
+  };
+  std::vector<std::string> spellings = {"0", "-0", "0.0", "00012.5000", "16777217", "16777219",
+                                        "33554435", "0.1", "1e15", "1e16", "1E-5", "1e+5",
+                                        "1.17549435e-38", "1.1754942e-38", "1e-45", "3.4028235e38",
+                                        "1.", ".5", "-.5", "5e", "1e1000", "1.5.5", "12345678901234567890",
+                                        "0.00000000000000000000000123", "999999999999999999999"};
+  for (int i = 0; i < 20000; ++i) {
+    char buf[64];
+    switch (i % 4) {
+      case 0: {  // the shortest spelling of a random float, as ribgen writes it
+        const std::uint32_t bits = std::uint32_t(rng());
+        float f;
+        std::memcpy(&f, &bits, sizeof f);
+        if (!std::isfinite(f)) continue;
+        const auto r = std::to_chars(buf, buf + sizeof buf, f);
+        spellings.emplace_back(buf, r.ptr);
+        break;
+      }
+      case 1: {  // a random double with 1 to 20 significant digits
+        const double d = std::ldexp(double(rng() >> 11), int(rng() % 120) - 110);
+        std::snprintf(buf, sizeof buf, "%.*g", int(1 + rng() % 20), (rng() & 1) ? -d : d);
+        spellings.emplace_back(buf);
+        break;
+      }
+      case 2: {  // digits, a fraction and an exponent, each maybe missing
+        std::string s = (rng() & 1) ? "-" : "";
+        s += digits(int(rng() % 12));
+        if (rng() % 3) s += "." + digits(int(rng() % 24));
+        if (rng() % 3 == 0) s += std::string("e") + ((rng() & 1) ? "-" : "") + digits(int(1 + rng() % 3));
+        spellings.push_back(s);
+        break;
+      }
+      default: {  // near the middle between two floats
+        const float f = std::ldexp(1.0f + float(rng() % 8388608) / 8388608.0f, int(rng() % 60) - 30);
+        const double mid = 0.5 * (double(f) + double(std::nextafter(f, 2.0f * f + 1.0f)));
+        std::snprintf(buf, sizeof buf, "%.*g", int(8 + rng() % 12), mid);
+        spellings.emplace_back(buf);
+        break;
+      }
+    }
+  }
+  for (const std::string& s : spellings) {
+    float want = 0.0f;
+    const auto r = std::from_chars(s.data(), s.data() + s.size(), want);
+    const bool ok = !s.empty() && r.ec == std::errc() && r.ptr == s.data() + s.size() &&
+                    std::isfinite(want) && std::fabs(want) <= 1e15f;
+    const DecodeResult d = decode_payload(replace_token(kHand, kLeftBarbs + 4, s));
+    ASSERT_EQ(d.ok, ok) << s << ": " << d.error;
+    if (!ok) continue;
+    const float got = d.set.feathers[0].poses[0].barbs[kLeft][0][1].y;
+    std::uint32_t a, b;
+    std::memcpy(&a, &got, 4);
+    std::memcpy(&b, &want, 4);
+    ASSERT_EQ(a, b) << s;
+  }
 }
 
 }  // namespace
