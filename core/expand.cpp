@@ -439,8 +439,25 @@ void put_block_split(const BarbBlock& block, int n, float* P, float* N) {
     split(half[0], half[1], half[2], half[3], q);
     split(half[3], half[4], half[5], half[6], q + 6);
     const int lanes = std::min(4, n - a);
+    float* const out = P + std::size_t(a) * 39;
+#if defined(__SSE__)
+    if (lanes == 4) {
+      // 39 rows of 4 lanes (x, y, z of each CV in turn), written transposed
+      // four rows at a time; the last three rows one float at a time.
+      F4 rows[40];
+      for (int j = 0; j < 13; ++j) {
+        rows[3 * j] = q[j].x;
+        rows[3 * j + 1] = q[j].y;
+        rows[3 * j + 2] = q[j].z;
+      }
+      for (int g = 0; g < 9; ++g) store_transposed(rows + 4 * g, out + 4 * g, 39);
+      for (int l = 0; l < 4; ++l)
+        for (int r = 36; r < 39; ++r) out[l * 39 + r] = rows[r][l];
+      continue;
+    }
+#endif
     for (int l = 0; l < lanes; ++l) {
-      float* p = P + std::size_t(a + l) * 39;
+      float* p = out + std::size_t(l) * 39;
       for (int j = 0; j < 13; ++j) {
         p[3 * j] = q[j].x[l];
         p[3 * j + 1] = q[j].y[l];
@@ -553,7 +570,11 @@ void expand(const FeatherSet& set, const Bounds& bound, float detail, Expansion&
     int full[2];
     LodChoice lod[2];
   };
-  std::vector<Plan> plans(set.feathers.size());
+  // Most payloads hold a feather or a few: their plans stay on the stack.
+  constexpr std::size_t kStackPlans = 16;
+  Plan stack_plans[kStackPlans];
+  std::vector<Plan> heap_plans(set.feathers.size() > kStackPlans ? set.feathers.size() : 0);
+  Plan* const plans = heap_plans.empty() ? stack_plans : heap_plans.data();
   std::size_t barbs = 0;
   for (std::size_t fi = 0; fi < set.feathers.size(); ++fi) {
     const Feather& f = set.feathers[fi];

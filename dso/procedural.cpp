@@ -54,12 +54,19 @@ std::size_t bytes(const Expansion& e) {
   return bytes(e.rachis) + bytes(e.barbs) + e.ranges.capacity() * sizeof(BarbRange);
 }
 
+/// What emit_procedural keeps per thread between calls: the expansion, and
+/// the vertex counts handed to RiCurves.
+struct Scratch {
+  Expansion ex;
+  std::vector<RtInt> nvertices;
+};
+
 /// Emits one batch of cubic curves: one RiCurves per motion sample, inside a
 /// motion block when there are several. P, N and Nskin are the sample's own;
 /// width, s, t and Cs are shared by the samples.
-void emit(const CurveBatch& batch, const FeatherSet& set) {
+void emit(const CurveBatch& batch, const FeatherSet& set, std::vector<RtInt>& nvertices) {
   if (batch.curves == 0) return;
-  std::vector<RtInt> nvertices(std::size_t(batch.curves), batch.vertices_per_curve());
+  nvertices.assign(std::size_t(batch.curves), batch.vertices_per_curve());
   const int samples = set.samples();
   const bool motion = samples > 1;
   if (motion) RiMotionBeginV(samples, const_cast<RtFloat*>(set.times.data()));
@@ -122,15 +129,17 @@ void emit_procedural(const ProceduralData& data, RtFloat detail) {
   // so a thread never holds more than that between calls. A call entered
   // again on the same thread (a host that subdivides from inside RiCurves)
   // uses arrays of its own.
-  ScratchLease<Expansion> lease;
-  Expansion& ex = lease.get();
+  ScratchLease<Scratch> lease;
+  Scratch& scratch = lease.get();
+  Expansion& ex = scratch.ex;
   struct Trim {
-    Expansion& ex;
+    Scratch& scratch;
     bool kept;
     ~Trim() {
-      if (kept && bytes(ex) > kKeepBytes) ex = Expansion{};
+      if (kept && bytes(scratch.ex) + scratch.nvertices.capacity() * sizeof(RtInt) > kKeepBytes)
+        scratch = Scratch{};
     }
-  } trim{ex, lease.kept()};
+  } trim{scratch, lease.kept()};
   ExpandOptions options;
   if (data.colored) {
     options.barb_segments = 4;
@@ -140,8 +149,8 @@ void emit_procedural(const ProceduralData& data, RtFloat detail) {
   if (data.colored) apply_patterns(data.set, data.patterns, ex);
   RiAttributeBegin();
   RiBasis(kBezierBasis, 3, kBezierBasis, 3);
-  emit(ex.rachis, data.set);
-  emit(ex.barbs, data.set);
+  emit(ex.rachis, data.set, scratch.nvertices);
+  emit(ex.barbs, data.set, scratch.nvertices);
   RiAttributeEnd();
 }
 
