@@ -42,3 +42,12 @@ target_link_libraries(bench_pattern PRIVATE feathers_pattern feathers_warnings b
 # and in each encoding (ASCII, binary, gzip).
 add_executable(bench_rib_writer bench_rib_writer.cpp)
 target_link_libraries(bench_rib_writer PRIVATE feathers_ribgen feathers_warnings benchmark::benchmark)
+
+# bench_lod: the example at three distances, with feather_detail's level of
+# detail and at full detail, rendered by the preview: curves emitted,
+# preview seconds and covered pixels (a report for bench/run.sh).
+add_executable(bench_lod bench_lod.cpp)
+target_link_libraries(bench_lod PRIVATE feathers_preview feathers_ribgen feathers_warnings)
+target_compile_definitions(bench_lod PRIVATE
+  FEATHERS_DSO_PATH="$<TARGET_FILE:feather_detail>" FEATHERS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(bench_lod feather_detail)

@@ -35,9 +35,16 @@ value() {
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN { if (b > 0) printf "%.1fx", a / b; else print "-" }'; }
 fmt() { awk -v v="$1" -v s="${2:-1}" -v d="${3:-2}" 'BEGIN { if (v == "") print "-"; else printf "%.*f", d, v * s }'; }
 
-# bench_subdivide prints its own summary of barbs per second.
-"${pin[@]}" "$build/bench/bench_subdivide" --benchmark_filter='BM_Subdivide/static_ribbons$|BM_NaiveBaseline' \
+# bench_subdivide prints its own summary of barbs per second (medians of
+# three repetitions, the machine being shared), each beside its baseline.
+reps=3
+[ "$quick" = 1 ] && reps=1
+"${pin[@]}" "$build/bench/bench_subdivide" --benchmark_repetitions=$reps \
+  --benchmark_filter='BM_Subdivide/static_ribbons$|BM_NaiveBaseline|BM_PublishedBaseline|BM_Example/|BM_PublishedExample/' \
   >"$tmp/bench_subdivide.txt" 2>/dev/null
+# The example at three distances through the preview, with and without
+# level of detail.
+"${pin[@]}" "$build/bench/bench_lod" >"$tmp/bench_lod.csv" 2>/dev/null
 run bench_rib_writer
 if [ "$quick" = 1 ]; then
   run bench_ribgen --benchmark_filter='BM_RibgenExample'
@@ -49,6 +56,7 @@ run bench_pattern --benchmark_filter='BM_Simulate5000/24'
 rate() { awk -v bm="$1" '$1 == bm && $3 == "M" { print $2 * 1e6; exit }' "$tmp/bench_subdivide.txt"; }
 dso=$(rate BM_Subdivide/static_ribbons)
 naive=$(rate BM_NaiveBaseline)
+published=$(rate BM_PublishedBaseline)
 rib=$(value bench_rib_writer BM_RibWriterFloats bytes_per_second)
 printf_=$(value bench_rib_writer BM_PrintfFloats bytes_per_second)
 
@@ -64,8 +72,39 @@ row() { printf '| %s | %s | %s | %s |\n' "$1" "$2" "$3" "$4"; }
 echo
 echo "| measure | figure | baseline (same run) | target |"
 echo "|---|---|---|---|"
-row "feather_detail Subdivide, barbs/s (static ribbons)" "$(fmt "$dso" 1e-6 1) M" \
-    "naive per-barb $(fmt "$naive" 1e-6 1) M ($(ratio "$dso" "$naive"))" "faster than the naive baseline"
+# The example's own payloads, converted, subdivided at full detail and
+# freed as a renderer does, against the published procedural on the same
+# payloads; then the parts (decode: ConvertParameters and Free; Subdivide
+# alone), as shares of the whole.
+share() { awk -v whole="$1" -v part="$2" 'BEGIN { if (part > 0) printf "%.0f%%", 100 * whole / part; else print "-" }'; }
+for kind in plain patterned; do
+  label=("static ribbons" "13 CVs, varying pattern colours")
+  target=("at least 1.5x, and 40 M" "at least 1.2x")
+  k=0
+  [ "$kind" = patterned ] && k=1
+  ours=$(rate "BM_Example/$kind")
+  base=$(rate "BM_PublishedExample/$kind")
+  row "feather_detail on the example's frame 1 payloads, barbs/s (${label[$k]})" "$(fmt "$ours" 1e-6 1) M" \
+      "published procedural $(fmt "$base" 1e-6 1) M ($(ratio "$ours" "$base"))" "${target[$k]}"
+  row "  of its time: decode; Subdivide (expansion and emission)" \
+      "$(share "$ours" "$(rate "BM_Example/${kind}_decode")"); $(share "$ours" "$(rate "BM_Example/${kind}_subdivide")")" "-" "-"
+done
+row "feather_detail Subdivide, barbs/s (64 feathers of 400 barbs, static ribbons)" "$(fmt "$dso" 1e-6 1) M" \
+    "published procedural $(fmt "$published" 1e-6 1) M ($(ratio "$dso" "$published")); naive per-barb $(fmt "$naive" 1e-6 1) M ($(ratio "$dso" "$naive"))" \
+    "faster than the naive baseline"
+# What the renderer pays at three distances: the LOD's curves, preview
+# seconds and covered pixels beside full detail's.
+lod() { awk -F, -v d="$1" -v m="$2" -v c="$3" '$1 == d && $3 == m { print $c; exit }' "$tmp/bench_lod.csv"; }
+pct() { awk -v a="$1" -v b="$2" 'BEGIN { if (b > 0) printf "%.1f%%", 100 * a / b; else print "-" }'; }
+for d in 1 4 10; do
+  size=$(lod "$d" lod 2)
+  lc=$(lod "$d" lod 5) fc=$(lod "$d" full 5)
+  ls_=$(lod "$d" lod 6) fs_=$(lod "$d" full 6)
+  lp=$(lod "$d" lod 7) fp=$(lod "$d" full 7)
+  row "example at ${d}x the groom's distance (${size}): curves; preview s; covered pixels" \
+      "$lc; $ls_; $lp" "full detail $fc ($(pct "$lc" "$fc")); $fs_; $fp ($(pct "$lp" "$fp"))" \
+      "covered pixels within 2%, fewer curves"
+done
 row "RIB writer, MB/s" "$(fmt "$rib" 1e-6 0)" "printf(\"%g\") $(fmt "$printf_" 1e-6 0) ($(ratio "$rib" "$printf_"))" \
     "faster than printf, and exact"
 for arg in 0 1 2; do
