@@ -2,9 +2,9 @@
 // feather_detail's level of detail and at full detail.
 //
 // The example's groom (examples/bird.groom.json, its own solvers) with its
-// camera moved back along its line of sight: the bird as the groom frames it
-// (filling the frame), then 4 and 10 times as far (a quarter and a tenth of
-// that size on screen). At each distance frame 1 is written twice, as the
+// camera moved along its line of sight: to 0.65 of the groom's distance,
+// where the bird fills the frame's width, then 4 and 10 times as far (a
+// quarter and a tenth of that size on screen). At each distance frame 1 is written twice, as the
 // groom has it and with every system's lod raised to 1e9 barbs per pixel
 // (which keeps every barb whatever the detail, as RI_INFINITY does), and
 // rendered by feather-preview's library through the real feather_detail.so
@@ -93,11 +93,12 @@ int main(int argc, char** argv) {
   }
   const fs::path root = keep.empty() ? fs::path(tmp) : keep;
   std::printf("distance,size,mode,procedurals,curves,preview_s,covered_px,skin_px\n");
-  const float distances[3] = {1.0f, 4.0f, 10.0f};
+  constexpr float kFill = 0.65f;  // of the groom's distance: the bird fills the frame
+  const float distances[3] = {kFill, 4.0f * kFill, 10.0f * kFill};
   const char* sizes[3] = {"filling the frame", "a quarter", "a tenth"};
   for (int i = 0; i < 3; ++i) {
     for (const bool full : {false, true}) {
-      const std::string name = std::to_string(int(distances[i])) + (full ? "_full" : "_lod");
+      const std::string name = std::to_string(i) + (full ? "_full" : "_lod");
       const Result r = run(root / name, distances[i], full);
       std::printf("%g,%s,%s,%zu,%zu,%.3f,%zu,%zu\n", distances[i], sizes[i], full ? "full" : "lod",
                   r.procedurals, r.curves, r.seconds, r.covered, r.skin);

@@ -96,12 +96,12 @@ row "feather_detail Subdivide, barbs/s (64 feathers of 400 barbs, static ribbons
 # seconds and covered pixels beside full detail's.
 lod() { awk -F, -v d="$1" -v m="$2" -v c="$3" '$1 == d && $3 == m { print $c; exit }' "$tmp/bench_lod.csv"; }
 pct() { awk -v a="$1" -v b="$2" 'BEGIN { if (b > 0) printf "%.1f%%", 100 * a / b; else print "-" }'; }
-for d in 1 4 10; do
+for d in 0.65 2.6 6.5; do
   size=$(lod "$d" lod 2)
   lc=$(lod "$d" lod 5) fc=$(lod "$d" full 5)
   ls_=$(lod "$d" lod 6) fs_=$(lod "$d" full 6)
   lp=$(lod "$d" lod 7) fp=$(lod "$d" full 7)
-  row "example at ${d}x the groom's distance (${size}): curves; preview s; covered pixels" \
+  row "example at ${d} of the groom's camera distance (${size}): curves; preview s; covered pixels" \
       "$lc; $ls_; $lp" "full detail $fc ($(pct "$lc" "$fc")); $fs_; $fp ($(pct "$lp" "$fp"))" \
       "covered pixels within 2%, fewer curves"
 done
