@@ -13,6 +13,15 @@
 // De Casteljau per coordinate for the root, control barbs interpolated in
 // world space, a heap allocation and one RiCurves call per barb, through the
 // same Ri stub. It emits P and width only (no normals, no motion).
+// BM_PublishedBaseline is the published procedural written directly
+// (published_procedural.h): the honest baseline.
+//
+// BM_Example/<kind> runs feather_detail on the payloads of the example's
+// frame 1 (written at start by ribgen's library into a temporary folder):
+// "plain" those without a pattern, "patterned" the others; each payload
+// converted, subdivided at RI_INFINITY and freed, as a renderer does
+// (_decode: ConvertParameters and Free only; _subdivide: Subdivide alone).
+// BM_PublishedExample/<kind> runs the published procedural on the same.
 //
 // Counters: barbs/s (barbs emitted per second of CPU time), barbs/feather,
 // calls/feather (Ri calls per feather), curves/call, and faults/iter (minor
