@@ -109,72 +109,81 @@ std::string clock_text(double seconds) {
   return buf;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{
-      "Writes per-frame RIB for a feathered creature: NAME.####.rib with the scene and one\n"
-      "DelayedReadArchive per group of feathers, each archive holding a Procedural\n"
-      "\"DynamicLoad\" call to feather_detail per feather (or Procedural2 with --procedural2,\n"
-      "or Procedural \"RunProgram\" to feather-runprogram with --runprogram). docs/groom.md\n"
-      "describes the groom.\n"
-      "With --farm, writes instead a job that a render farm (Slurm, OpenCue, Tractor) runs:\n"
-      "a simulation, chunks of frames, renders and previews (docs/farm.md).",
-      "ribgen"};
+/// Every flag of ribgen, as parsed.
+struct Flags {
   std::string groom_path, frames_text, out_dir = ".", dso, procedural_searchpath,
-                                       archive_searchpath;
+      archive_searchpath;
   int threads = 0;
   bool stats = false, bake = false, absolute_dso = false, archives_only = false, quiet = false;
   bool reuse_dynamics = false, measure = false, simulate_only = false, reuse_patterns = false;
-  FarmFlags farm;
+  bool procedural2 = false, runprogram = false;
+  std::string procedural2_bound;
+  std::vector<float> region;
   std::string shading, shadow_folder, shader_searchpath, renderer;
   bool shadows = false, deep_shadows = false;
   std::string rib_format = "ascii", rib_compression = "none";
-  app.add_option("groom", groom_path, "the groom (JSON)")->required()->check(CLI::ExistingFile);
-  app.add_option("-f,--frames", frames_text,
+  FarmFlags farm;
+};
+
+/// The input, the output and how feathers are called.
+void add_output_flags(CLI::App& app, Flags& f) {
+  app.add_option("groom", f.groom_path, "the groom (JSON)")->required()->check(CLI::ExistingFile);
+  app.add_option("-f,--frames", f.frames_text,
                  "frames to write: 1-240, 1-240x2, 1,5,10-20 (default: the groom's frames)");
-  app.add_option("-o,--out", out_dir, "output folder (created when missing)");
-  app.add_option("-j,--threads", threads, "frames written at once (default: the cores there are)")
+  app.add_option("-o,--out", f.out_dir, "output folder (created when missing)");
+  app.add_option("-j,--threads", f.threads, "frames written at once (default: the cores there are)")
       ->check(CLI::Range(0, 1024));
-  app.add_flag("--stats", stats,
+  app.add_flag("--stats", f.stats,
                "print one JSON object per frame on standard output (frame, feathers, skipped, "
                "procedurals, groups, bytes, seconds)");
-  app.add_flag("--bake", bake,
+  app.add_flag("--bake", f.bake,
                "also write NAME.####.baked.rib: every procedural expanded through feather_detail");
-  app.add_option("--dso", dso, "the DSO as named in the RIB (default: feather_detail)");
-  app.add_flag("--absolute-dso", absolute_dso,
+  app.add_option("--dso", f.dso, "the DSO as named in the RIB (default: feather_detail)");
+  app.add_flag("--absolute-dso", f.absolute_dso,
                "name feather_detail by the absolute path of the one beside this program");
-  bool procedural2 = false, runprogram = false;
-  std::string procedural2_bound;
-  app.add_flag("--procedural2", procedural2,
+  app.add_flag("--procedural2", f.procedural2,
                "call feather_detail as Procedural2 \"DynamicLoad\" (RenderMan 21 and later) with "
                "\"string dsoname\", \"string payload\" and, for \"SimpleBound\", \"float[6] "
                "bound\" parameters, instead of Procedural \"DynamicLoad\"");
-  app.add_option("--procedural2-bound", procedural2_bound,
+  app.add_option("--procedural2-bound", f.procedural2_bound,
                  "with --procedural2, the bounder: simple (\"SimpleBound\" and the bound "
                  "written, the default) or dso (\"DSOBound\": feather_detail's Bound gives it)")
       ->check(CLI::IsMember({"simple", "dso"}));
-  app.add_flag("--runprogram", runprogram,
+  app.add_flag("--runprogram", f.runprogram,
                "call the expansion as Procedural \"RunProgram\" [\"feather-runprogram\" "
                "\"<payload>\"] [bound], for renderers that run a helper program instead of "
                "loading a DSO");
-  app.add_option("--procedural-searchpath", procedural_searchpath,
+  app.add_option("--procedural-searchpath", f.procedural_searchpath,
                  "write Option \"searchpath\" \"string procedural\" with this value");
-  app.add_option("--archive-searchpath", archive_searchpath,
+  app.add_option("--archive-searchpath", f.archive_searchpath,
                  "the archive search path written in each frame (default: the output folder, "
                  "absolute)");
-  app.add_flag("--archives-only", archives_only,
+  app.add_flag("--archives-only", f.archives_only,
                "write only the archives and NAME.####.feathers.rib, for a scene that reads them");
-  app.add_flag("--reuse-dynamics", reuse_dynamics,
+  app.add_option("--rib-format", f.rib_format,
+                 "the encoding of every RIB file written: ascii (the default) or binary "
+                 "(RISpec 3.2 appendix C: requests by code, floats as IEEE bytes; smaller and "
+                 "faster to parse, same requests and values)")
+      ->check(CLI::IsMember({"ascii", "binary"}));
+  app.add_option("--rib-compression", f.rib_compression,
+                 "none (the default) or gzip: every RIB file written gzip-compressed, still "
+                 "named .rib (renderers recognise gzip by its first bytes)")
+      ->check(CLI::IsMember({"none", "gzip"}));
+  app.add_flag("-q,--quiet", f.quiet, "no progress");
+}
+
+/// The simulation, the measures, shading and shadows.
+void add_frame_flags(CLI::App& app, Flags& f) {
+  app.add_flag("--reuse-dynamics", f.reuse_dynamics,
                "write frames from the simulated states already in the output folder (from an "
                "earlier run over the frames before them) instead of simulating again");
-  app.add_flag("--reuse-patterns", reuse_patterns,
+  app.add_flag("--reuse-patterns", f.reuse_patterns,
                "read the pattern files an earlier run wrote in the output folder "
                "(NAME.patterns/) instead of simulating them again");
-  app.add_flag("--simulate-only", simulate_only,
+  app.add_flag("--simulate-only", f.simulate_only,
                "only simulate the frames in order, saving the states in NAME.dynamics/ (and the "
                "pattern files), and write no frame: a farm's first task");
-  app.add_flag("--measure", measure,
+  app.add_flag("--measure", f.measure,
                "with --stats, also measure close pairs of expanded barbs (close_pairs_before, "
                "close_pairs_after) and the share of the skin they cover (skin_covered_before, "
                "skin_covered_after), and since the last frame the largest turn and twist of a "
@@ -182,42 +191,35 @@ int main(int argc, char** argv) {
                "max_twist_deg, max_skin_turn_deg, max_skin_twist_deg) and in creases "
                "(creased, max_crease_turn_deg, max_crease_chord_turn_deg, "
                "max_crease_chord_world_turn_deg): slow on large frames");
-  std::vector<float> region;
-  app.add_option("--measure-region", region,
+  app.add_option("--measure-region", f.region,
                  "with --measure, the turn, twist and crease measures count only the follicles "
                  "whose root on the rest shape lies in this box: XMIN YMIN ZMIN XMAX YMAX ZMAX")
       ->expected(6);
-  app.add_option("--shading", shading,
+  app.add_option("--shading", f.shading,
                  "how the feathers, skin and lights are shaded: rsl (Surface \"feather\", the "
                  "default), ris (PxrMarschnerHair, RenderMan 21 and later) or none (the scene's "
                  "own), instead of the groom's shading.mode")
       ->check(CLI::IsMember({"rsl", "ris", "none"}));
-  app.add_option("--renderer", renderer,
+  app.add_option("--renderer", f.renderer,
                  "the renderers the frames are for, where they disagree on display and shadow "
                  "driver names: any (the default: names every renderer knows), prman, 3delight "
                  "or aqsis, instead of the groom's renderer (docs/groom.md)")
       ->check(CLI::IsMember({"any", "prman", "3delight", "aqsis"}));
-  app.add_flag("--shadows", shadows,
+  app.add_flag("--shadows", f.shadows,
                "write a shadow pass per distant or spot light per frame, "
                "NAME.####.shadow_<light>.rib, and bind its map in the frame (RSL)");
-  app.add_flag("--deep-shadows", deep_shadows,
+  app.add_flag("--deep-shadows", f.deep_shadows,
                "with shadows, deep shadow maps (\"deepshad\") instead of depth maps");
-  app.add_option("--shadow-folder", shadow_folder,
+  app.add_option("--shadow-folder", f.shadow_folder,
                  "the folder of the shadow maps as written in the RIB (default: the output "
                  "folder, absolute)");
-  app.add_option("--shader-searchpath", shader_searchpath,
+  app.add_option("--shader-searchpath", f.shader_searchpath,
                  "write Option \"searchpath\" \"string shader\" with this value (where the "
                  "compiled feather and feather_skin shaders are)");
-  app.add_option("--rib-format", rib_format,
-                 "the encoding of every RIB file written: ascii (the default) or binary "
-                 "(RISpec 3.2 appendix C: requests by code, floats as IEEE bytes; smaller and "
-                 "faster to parse, same requests and values)")
-      ->check(CLI::IsMember({"ascii", "binary"}));
-  app.add_option("--rib-compression", rib_compression,
-                 "none (the default) or gzip: every RIB file written gzip-compressed, still "
-                 "named .rib (renderers recognise gzip by its first bytes)")
-      ->check(CLI::IsMember({"none", "gzip"}));
-  app.add_flag("-q,--quiet", quiet, "no progress");
+}
+
+/// The farm job's flags, in a group of their own in --help.
+void add_farm_flags(CLI::App& app, FarmFlags& farm) {
   const char* farm_group = "Farm (docs/farm.md)";
   app.add_option("--farm", farm.engine,
                  "write no frame but a job for this farm engine beside the output: "
@@ -252,175 +254,217 @@ int main(int argc, char** argv) {
   app.add_option("--facility", farm.facility,
                  "with --farm opencue, the facility (default: $FACILITY, else none)")
       ->group(farm_group);
+}
+
+/// The combinations of flags that make no sense; throws InputError naming
+/// the flag.
+void check_flags(const CLI::App& app, const Flags& f) {
+  if (f.farm.engine.empty()) {
+    for (const char* flag : {"--chunk", "--render-cmd", "--preview", "--job-name", "--submit",
+                             "--show", "--shot", "--user", "--facility"})
+      if (app.count(flag)) throw InputError(std::string(flag) + ": only with --farm");
+  } else {
+    parse_farm_engine(f.farm.engine);
+    if (f.farm.job_name.empty()) throw InputError("--farm: name the job with --job-name");
+    if (f.farm.chunk < 1) throw InputError("--chunk: a chunk holds at least 1 frame");
+    for (const auto& [flag, on] : {std::pair<const char*, bool>{"--stats", f.stats},
+                                   {"--measure", f.measure}, {"--simulate-only", f.simulate_only}})
+      if (on)
+        throw InputError(std::string(flag) +
+                         ": not with --farm (the job's tasks write the frames)");
+  }
+  if (f.simulate_only && f.reuse_dynamics)
+    throw InputError("--simulate-only: not with --reuse-dynamics (there would be nothing to do)");
+  if (f.procedural2 && f.runprogram)
+    throw InputError("--procedural2: not with --runprogram (each feather is called one way)");
+  if (!f.procedural2_bound.empty() && !f.procedural2)
+    throw InputError("--procedural2-bound: only with --procedural2");
+  if (f.runprogram && f.bake)
+    throw InputError("--bake: not with --runprogram (baking loads feather_detail.so; write "
+                     "the frames with DynamicLoad or Procedural2 to bake them)");
+}
+
+/// The generator's options from the flags; throws InputError for a bad
+/// --measure-region or a missing DSO.
+RibgenOptions options_from(const Flags& f) {
+  RibgenOptions options;
+  if (f.procedural2) options.call = RibgenOptions::Call::kProcedural2;
+  if (f.runprogram) options.call = RibgenOptions::Call::kRunProgram;
+  options.procedural2_dso_bound = f.procedural2_bound == "dso";
+  options.out_dir = f.out_dir;
+  options.procedural_searchpath = f.procedural_searchpath;
+  options.archive_searchpath = f.archive_searchpath;
+  options.archives_only = f.archives_only;
+  options.bake = f.bake;
+  options.measure = f.measure;
+  if (!f.region.empty()) {
+    if (!f.measure) throw InputError("--measure-region: only with --measure");
+    for (float v : f.region)
+      if (!std::isfinite(v)) throw InputError("--measure-region: the box must be finite numbers");
+    options.measure_region = true;
+    options.region_lo = {f.region[0], f.region[1], f.region[2]};
+    options.region_hi = {f.region[3], f.region[4], f.region[5]};
+    if (!glm::all(glm::lessThanEqual(options.region_lo, options.region_hi)))
+      throw InputError("--measure-region: each minimum must be at most its maximum");
+  }
+  options.shading_mode = f.shading;
+  options.renderer = f.renderer;
+  options.shadows = f.shadows;
+  options.deep_shadows = f.deep_shadows;
+  options.shadow_folder = f.shadow_folder;
+  options.shader_searchpath = f.shader_searchpath;
+  options.reuse_patterns = f.reuse_patterns;
+  options.rib_format = f.rib_format == "binary" ? RibFormat::kBinary : RibFormat::kAscii;
+  options.rib_compression =
+      f.rib_compression == "gzip" ? RibCompression::kGzip : RibCompression::kNone;
+  const std::string here = executable_folder();
+  options.bake_procedural_path = here + "/../dso:" + here + "/../lib/feathers";
+  if (!f.dso.empty()) options.dso = f.dso;
+  if (f.absolute_dso) {
+    const std::string found = ri::find_procedural("feather_detail", options.bake_procedural_path);
+    if (found.empty()) throw InputError("--absolute-dso: feather_detail.so is not beside ribgen");
+    options.dso = std::filesystem::absolute(found).lexically_normal().string();
+  }
+  return options;
+}
+
+/// The progress of a range on standard error (and the stats lines on
+/// standard output), as write_frames reports it.
+FrameRunOptions progress(const Flags& f, std::size_t frame_count, std::size_t& reported,
+                         std::size_t& feathers, std::chrono::steady_clock::time_point& t0) {
+  FrameRunOptions run;
+  run.threads = f.threads;
+  run.reuse_dynamics = f.reuse_dynamics;
+  run.simulate_only = f.simulate_only;
+  const bool tty = ::isatty(2), quiet = f.quiet, stats = f.stats;
+  if (!quiet) {
+    run.on_simulated = [tty](int frame) {
+      if (!tty)
+        std::fprintf(stderr, "ribgen: simulated frame %d\n", frame);
+      else
+        std::fprintf(stderr, "\rribgen: simulating frame %d ", frame);
+    };
+    run.on_simulation_done = [tty, &t0](int first, int last) {
+      std::fprintf(stderr, "%sribgen: simulated frames %d to %d in %.2f s\n", tty ? "\n" : "",
+                   first, last,
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      t0 = std::chrono::steady_clock::now();
+    };
+  }
+  // Reported in frame order, as frames complete.
+  run.on_frame = [=, &reported, &feathers, &t0](const FrameStats& s) {
+    ++reported;
+    feathers += s.feathers;
+    if (stats) std::printf("%s\n", stats_json(s).c_str());
+    if (quiet) return;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double left = elapsed / double(reported) * double(frame_count - reported);
+    if (tty) {
+      const int width = 30, filled = int(width * reported / frame_count);
+      std::fprintf(stderr, "\r[%s%s] %zu/%zu frames, %.0f feathers/s, %s left ",
+                   std::string(std::size_t(filled), '#').c_str(),
+                   std::string(std::size_t(width - filled), '.').c_str(), reported, frame_count,
+                   elapsed > 0 ? double(feathers) / elapsed : 0.0, clock_text(left).c_str());
+    } else {
+      std::fprintf(stderr, "ribgen: frame %d: %zu feathers, %zu bytes, %.3f s (%zu/%zu)\n",
+                   s.frame, s.feathers, s.bytes, s.seconds, reported, frame_count);
+    }
+  };
+  return run;
+}
+
+/// What to do next, once the frames are written.
+void print_next_steps(const Groom& groom, const Generator& gen, const Flags& f,
+                      const std::vector<int>& frames) {
+  std::fprintf(stderr, "ribgen: wrote %zu frames to %s, from %s to %s\n", frames.size(),
+               f.out_dir.c_str(), gen.frame_file(frames.front()).c_str(),
+               gen.frame_file(frames.back()).c_str());
+  if (f.archives_only) return;
+  const std::string where =
+      f.procedural_searchpath.empty()
+          ? std::string("put the folder holding feather_detail.so on the renderer's "
+                        "procedural search path")
+          : "the frames search \"" + f.procedural_searchpath +
+                "\" for feather_detail.so, relative to the renderer's working folder";
+  std::fprintf(stderr,
+               "ribgen: render with any RenderMan renderer, e.g. prman %s; %s; compile "
+               "the shaders %s and %s from shaders/ onto its shader search path "
+               "(docs/shading.md)\n",
+               gen.frame_file(frames.front()).c_str(), where.c_str(),
+               groom.skin_surface.c_str(), groom.feather_surface.c_str());
+}
+
+/// Writes the frames of the flags' range (or only simulates them); the
+/// exit status.
+int write_range(const Groom& groom, const RibgenOptions& options, const Flags& f) {
+  Generator gen(groom, options);
+  std::string range = f.frames_text.empty() ? groom.frames : f.frames_text;
+  if (range.empty())
+    range = std::to_string(gen.cache().first_frame()) + "-" + std::to_string(gen.cache().last_frame());
+  const std::vector<int> frames = parse_frame_range(range);
+
+  if (f.simulate_only && !gen.simulated()) {
+    if (!f.quiet)
+      std::fprintf(stderr,
+                   "ribgen: the groom has neither dynamics nor coherence: nothing to simulate\n");
+    return 0;
+  }
+  if (!f.quiet) {
+    const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+    const int workers = std::max(1, std::min(int(frames.size()), f.threads > 0 ? f.threads : int(cores)));
+    std::fprintf(stderr, "ribgen: %s: %zu follicles, %zu frames, %d threads, into %s\n",
+                 f.groom_path.c_str(), gen.follicles(), frames.size(), workers, f.out_dir.c_str());
+  }
+  std::size_t reported = 0, feathers = 0;
+  auto t0 = std::chrono::steady_clock::now();
+  const FrameRunOptions run = progress(f, frames.size(), reported, feathers, t0);
+  std::string failure;
+  try {
+    write_frames(gen, frames, run);
+  } catch (const std::exception& e) {
+    failure = e.what();
+  }
+  if (f.stats) std::fflush(stdout);
+  if (!f.quiet && ::isatty(2) && reported > 0) std::fprintf(stderr, "\n");
+  if (!failure.empty()) {
+    std::fprintf(stderr, "ribgen: error: %s\n", failure.c_str());
+    return 1;
+  }
+  if (!f.simulate_only && !f.quiet) print_next_steps(groom, gen, f, frames);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "Writes per-frame RIB for a feathered creature: NAME.####.rib with the scene and one\n"
+      "DelayedReadArchive per group of feathers, each archive holding a Procedural\n"
+      "\"DynamicLoad\" call to feather_detail per feather (or Procedural2 with --procedural2,\n"
+      "or Procedural \"RunProgram\" to feather-runprogram with --runprogram). docs/groom.md\n"
+      "describes the groom.\n"
+      "With --farm, writes instead a job that a render farm (Slurm, OpenCue, Tractor) runs:\n"
+      "a simulation, chunks of frames, renders and previews (docs/farm.md).",
+      "ribgen"};
+  Flags f;
+  add_output_flags(app, f);
+  add_frame_flags(app, f);
+  add_farm_flags(app, f.farm);
   app.set_version_flag("--version", std::string("ribgen ") + FEATHERS_VERSION_STRING);
   CLI11_PARSE(app, argc, argv);
 
   try {
-    if (farm.engine.empty()) {
-      for (const char* flag : {"--chunk", "--render-cmd", "--preview", "--job-name", "--submit",
-                               "--show", "--shot", "--user", "--facility"})
-        if (app.count(flag)) throw InputError(std::string(flag) + ": only with --farm");
-    } else {
-      parse_farm_engine(farm.engine);
-      if (farm.job_name.empty()) throw InputError("--farm: name the job with --job-name");
-      if (farm.chunk < 1) throw InputError("--chunk: a chunk holds at least 1 frame");
-      for (const auto& [flag, on] : {std::pair<const char*, bool>{"--stats", stats},
-                                     {"--measure", measure}, {"--simulate-only", simulate_only}})
-        if (on)
-          throw InputError(std::string(flag) +
-                           ": not with --farm (the job's tasks write the frames)");
-    }
-    if (simulate_only && reuse_dynamics)
-      throw InputError("--simulate-only: not with --reuse-dynamics (there would be nothing to do)");
-    if (procedural2 && runprogram)
-      throw InputError("--procedural2: not with --runprogram (each feather is called one way)");
-    if (!procedural2_bound.empty() && !procedural2)
-      throw InputError("--procedural2-bound: only with --procedural2");
-    if (runprogram && bake)
-      throw InputError("--bake: not with --runprogram (baking loads feather_detail.so; write "
-                       "the frames with DynamicLoad or Procedural2 to bake them)");
-    const Groom groom = read_groom(groom_path);
-    RibgenOptions options;
-    if (procedural2) options.call = RibgenOptions::Call::kProcedural2;
-    if (runprogram) options.call = RibgenOptions::Call::kRunProgram;
-    options.procedural2_dso_bound = procedural2_bound == "dso";
-    options.out_dir = out_dir;
-    options.procedural_searchpath = procedural_searchpath;
-    options.archive_searchpath = archive_searchpath;
-    options.archives_only = archives_only;
-    options.bake = bake;
-    options.measure = measure;
-    if (!region.empty()) {
-      if (!measure) throw InputError("--measure-region: only with --measure");
-      for (float v : region)
-        if (!std::isfinite(v)) throw InputError("--measure-region: the box must be finite numbers");
-      options.measure_region = true;
-      options.region_lo = {region[0], region[1], region[2]};
-      options.region_hi = {region[3], region[4], region[5]};
-      if (!glm::all(glm::lessThanEqual(options.region_lo, options.region_hi)))
-        throw InputError("--measure-region: each minimum must be at most its maximum");
-    }
-    options.shading_mode = shading;
-    options.renderer = renderer;
-    options.shadows = shadows;
-    options.deep_shadows = deep_shadows;
-    options.shadow_folder = shadow_folder;
-    options.shader_searchpath = shader_searchpath;
-    options.reuse_patterns = reuse_patterns;
-    options.rib_format = rib_format == "binary" ? RibFormat::kBinary : RibFormat::kAscii;
-    options.rib_compression =
-        rib_compression == "gzip" ? RibCompression::kGzip : RibCompression::kNone;
-    const std::string here = executable_folder();
-    options.bake_procedural_path = here + "/../dso:" + here + "/../lib/feathers";
-    if (!dso.empty()) options.dso = dso;
-    if (absolute_dso) {
-      const std::string found = ri::find_procedural("feather_detail", options.bake_procedural_path);
-      if (found.empty()) throw InputError("--absolute-dso: feather_detail.so is not beside ribgen");
-      options.dso = std::filesystem::absolute(found).lexically_normal().string();
-    }
+    check_flags(app, f);
+    const Groom groom = read_groom(f.groom_path);
+    const RibgenOptions options = options_from(f);
     std::error_code ec;
-    std::filesystem::create_directories(out_dir, ec);
-    if (ec) throw InputError(out_dir + ": cannot create the output folder: " + ec.message());
-
-    if (!farm.engine.empty()) {
-      const std::string range = frames_text.empty() ? groom.frames : frames_text;
-      if (range.empty())
-        throw InputError("--farm: name the frames with --frames (the groom has none)");
-      return write_job(groom, groom_path, options, threads, parse_frame_range(range),
-                       reuse_dynamics, quiet, farm);
-    }
-
-    Generator gen(groom, options);
-    std::string range = frames_text.empty() ? groom.frames : frames_text;
-    if (range.empty())
-      range = std::to_string(gen.cache().first_frame()) + "-" + std::to_string(gen.cache().last_frame());
-    const std::vector<int> frames = parse_frame_range(range);
-
-    if (simulate_only && !gen.simulated()) {
-      if (!quiet)
-        std::fprintf(stderr,
-                     "ribgen: the groom has neither dynamics nor coherence: nothing to simulate\n");
-      return 0;
-    }
-    const bool tty = ::isatty(2);
-    if (!quiet) {
-      const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-      const int workers = std::max(1, std::min(int(frames.size()), threads > 0 ? threads : int(cores)));
-      std::fprintf(stderr, "ribgen: %s: %zu follicles, %zu frames, %d threads, into %s\n",
-                   groom_path.c_str(), gen.follicles(), frames.size(), workers, out_dir.c_str());
-    }
-    FrameRunOptions run;
-    run.threads = threads;
-    run.reuse_dynamics = reuse_dynamics;
-    run.simulate_only = simulate_only;
-    auto t0 = std::chrono::steady_clock::now();
-    if (!quiet) {
-      run.on_simulated = [&](int f) {
-        if (!tty)
-          std::fprintf(stderr, "ribgen: simulated frame %d\n", f);
-        else
-          std::fprintf(stderr, "\rribgen: simulating frame %d ", f);
-      };
-      run.on_simulation_done = [&](int first, int last) {
-        std::fprintf(stderr, "%sribgen: simulated frames %d to %d in %.2f s\n", tty ? "\n" : "",
-                     first, last,
-                     std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-        t0 = std::chrono::steady_clock::now();
-      };
-    }
-    // Reported in frame order, as frames complete.
-    std::size_t reported = 0, feathers = 0;
-    run.on_frame = [&](const FrameStats& s) {
-      ++reported;
-      feathers += s.feathers;
-      if (stats) std::printf("%s\n", stats_json(s).c_str());
-      if (quiet) return;
-      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const double left = elapsed / double(reported) * double(frames.size() - reported);
-      if (tty) {
-        const int width = 30, filled = int(width * reported / frames.size());
-        std::fprintf(stderr, "\r[%s%s] %zu/%zu frames, %.0f feathers/s, %s left ",
-                     std::string(std::size_t(filled), '#').c_str(),
-                     std::string(std::size_t(width - filled), '.').c_str(), reported, frames.size(),
-                     elapsed > 0 ? double(feathers) / elapsed : 0.0, clock_text(left).c_str());
-      } else {
-        std::fprintf(stderr, "ribgen: frame %d: %zu feathers, %zu bytes, %.3f s (%zu/%zu)\n",
-                     s.frame, s.feathers, s.bytes, s.seconds, reported, frames.size());
-      }
-    };
-    std::string failure;
-    try {
-      write_frames(gen, frames, run);
-    } catch (const std::exception& e) {
-      failure = e.what();
-    }
-    if (stats) std::fflush(stdout);
-    if (!quiet && tty && reported > 0) std::fprintf(stderr, "\n");
-    if (!failure.empty()) {
-      std::fprintf(stderr, "ribgen: error: %s\n", failure.c_str());
-      return 1;
-    }
-    if (simulate_only) return 0;
-    if (!quiet) {
-      std::fprintf(stderr, "ribgen: wrote %zu frames to %s, from %s to %s\n", frames.size(),
-                   out_dir.c_str(), gen.frame_file(frames.front()).c_str(),
-                   gen.frame_file(frames.back()).c_str());
-      if (!archives_only) {
-        const std::string where =
-            procedural_searchpath.empty()
-                ? std::string("put the folder holding feather_detail.so on the renderer's "
-                              "procedural search path")
-                : "the frames search \"" + procedural_searchpath +
-                      "\" for feather_detail.so, relative to the renderer's working folder";
-        std::fprintf(stderr,
-                     "ribgen: render with any RenderMan renderer, e.g. prman %s; %s; compile "
-                     "the shaders %s and %s from shaders/ onto its shader search path "
-                     "(docs/shading.md)\n",
-                     gen.frame_file(frames.front()).c_str(), where.c_str(),
-                     groom.skin_surface.c_str(), groom.feather_surface.c_str());
-      }
-    }
-    return 0;
+    std::filesystem::create_directories(f.out_dir, ec);
+    if (ec) throw InputError(f.out_dir + ": cannot create the output folder: " + ec.message());
+    if (f.farm.engine.empty()) return write_range(groom, options, f);
+    const std::string range = f.frames_text.empty() ? groom.frames : f.frames_text;
+    if (range.empty()) throw InputError("--farm: name the frames with --frames (the groom has none)");
+    return write_job(groom, f.groom_path, options, f.threads, parse_frame_range(range),
+                     f.reuse_dynamics, f.quiet, f.farm);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "ribgen: error: %s\n", e.what());
     return 1;
