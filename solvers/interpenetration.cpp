@@ -945,28 +945,38 @@ InterpenetrationOptions default_options(const std::vector<Feather>& feathers) {
   return o;
 }
 
-InterpenetrationStats resolve_interpenetration(std::vector<Feather>& feathers,
-                                               const InterpenetrationOptions& options) {
-  InterpenetrationStats stats;
-  if (feathers.empty()) return stats;
-  const float gap = options.gap, reach = options.reach;
-  // The caps on what all rounds together may lift a rachis and turn a barb.
-  const float max_lift = std::isnan(options.max_lift) ? 0.0f : std::max(options.max_lift, 0.0f);
-  const float max_turn = std::isnan(options.max_barb_turn)
-                             ? 0.0f
-                             : std::max(options.max_barb_turn, 0.0f) * 3.14159265358979f / 180.0f;
-  if (!(gap > 0.0f) || !std::isfinite(gap) || !(reach > 0.0f) || !std::isfinite(reach))
-    return stats;
-  const int iterations = std::max(options.iterations, 0);
-  const int sheet_barbs = std::clamp(options.sheet_barbs, 2, kMaxSheetBarbs);
+namespace {
 
-  // This thread's buffers (unless a constrain that solves again is using
-  // them).
-  ScratchLease<Buffers> lease;
-  Solver s(lease.get());
-  s.feathers = &feathers;
-  s.gap = gap;
-  s.reach = reach;
+/// The scratch of one feather's probes: the probes and their points, in
+/// groups each with the sphere around its points (and the spheres as
+/// columns, for the test of a whole feather's groups against a sheet at
+/// once, and which of them pass it), and the sheets near them.
+struct ProbeScratch {
+  struct Group {
+    std::uint32_t from, to;
+    glm::vec3 centre;
+    float radius;
+  };
+  std::vector<Probe> probes;
+  std::vector<glm::vec3> points;
+  std::vector<Group> groups;
+  std::vector<float> group_x, group_y, group_z, group_r;
+  std::vector<std::uint8_t> group_pass;
+  std::vector<std::uint32_t> near;
+};
+
+/// What all rounds together may lift each rachis CV (scene units) and turn
+/// each control barb (radians), and what they have so far.
+struct Caps {
+  float max_lift = 0.0f, max_turn = 0.0f;  // as options give them (infinite: none)
+  std::vector<float> lift_cap, lifted, turned;
+};
+
+/// The solver's canonical order of the feathers and, per feather in it, its
+/// id, root, layer, chord, sparse copy and sheet rows; the most motion
+/// samples of any feather.
+std::size_t prepare(Solver& s, const std::vector<Feather>& feathers,
+                    const InterpenetrationOptions& options, int sheet_barbs) {
   // A canonical order, so that nothing depends on the input order: along a
   // Morton curve through the roots, then by id. Neighbours come close
   // together, so that the sheets one feather meets are mostly still in
@@ -1013,23 +1023,244 @@ InterpenetrationStats resolve_interpenetration(std::vector<Feather>& feathers,
       for (int r = 0; r < m; ++r) ts.push_back(t0 + (t1 - t0) * (float(r) / float(m - 1)));
     }
   }
+  return max_poses;
+}
 
-  std::vector<std::uint8_t> active(n), next(n);
-  std::vector<std::uint32_t> near;
-  std::vector<Probe> probes;
-  std::vector<glm::vec3> points;
-  struct ProbeGroup {
-    std::uint32_t from, to;
-    glm::vec3 centre;
-    float radius;
+/// The probes of feather i at the solver's sample: its rachis at a third,
+/// two thirds and its tip, then each sheet row's samples, in groups (the
+/// rachis's, then kGroup at a time along each row) with their spheres.
+void gather_probes(const Solver& s, std::uint32_t i, ProbeScratch& ps) {
+  const FeatherPose& p = s.feather(i).poses[s.pose];
+  const Layer& L0 = s.layers[2 * i];
+  const std::size_t count = 3 + std::size_t(kSteps) * (s.rows(i, 0) + s.rows(i, 1));
+  ps.probes.resize(count);
+  ps.points.resize(count);
+  ps.groups.clear();
+  std::size_t at = 0;
+  auto group = [&](std::size_t from) {
+    glm::vec3 lo = ps.points[from], hi = ps.points[from];
+    for (std::size_t k = from; k < at; ++k) {
+      lo = glm::min(lo, ps.points[k]);
+      hi = glm::max(hi, ps.points[k]);
+    }
+    ps.groups.push_back({std::uint32_t(from), std::uint32_t(at), 0.5f * (lo + hi),
+                         0.5f * glm::length(hi - lo)});
   };
-  std::vector<ProbeGroup> groups;
-  // The groups' spheres as columns, for the test of a whole feather's
-  // groups against a sheet at once, and which of them pass it.
-  std::vector<float> group_x, group_y, group_z, group_r;
-  std::vector<std::uint8_t> group_pass;
-  BoxGrid grid;
+  for (int j = 1; j < 4; ++j) {
+    ps.probes[at] = {-1, std::uint8_t(j), 0, false};
+    ps.points[at++] = bezier_eval(p.rachis, kThirds[j]);
+  }
+  group(0);
+  for (int side = 0; side < 2; ++side) {
+    const std::uint32_t first = s.first_vertex[2 * i + std::uint32_t(side)];
+    for (std::size_t row = 0; row < s.rows(i, side); ++row) {
+      std::size_t from = at;
+      for (int j = 1; j < kPoints; ++j) {
+        ps.probes[at] = {std::int8_t(side), std::uint8_t(j), std::uint16_t(row), false};
+        const glm::vec3& q = s.buf.local[first + row * kPoints + std::size_t(j)];
+        ps.points[at++] = L0.origin + q.x * L0.ex + q.y * L0.ey + q.z * L0.ez;
+        if (j % kGroup == 0) {
+          group(from);
+          from = at;
+        }
+      }
+    }
+  }
+  const std::size_t groups = ps.groups.size();
+  ps.group_x.resize(groups);
+  ps.group_y.resize(groups);
+  ps.group_z.resize(groups);
+  ps.group_r.resize(groups);
+  ps.group_pass.resize(groups);
+  for (std::size_t gi = 0; gi < groups; ++gi) {
+    ps.group_x[gi] = ps.groups[gi].centre.x;
+    ps.group_y[gi] = ps.groups[gi].centre.y;
+    ps.group_z[gi] = ps.groups[gi].centre.z;
+    ps.group_r[gi] = ps.groups[gi].radius;
+  }
+}
+
+/// Probes feather i against every sheet near it, recording each crossing
+/// (Solver::crossing); the number of its probes found too close.
+std::size_t probe_feather(Solver& s, std::uint32_t i, const BoxGrid& grid, ProbeScratch& ps) {
+  const float gap = s.gap, reach = s.reach;
   const float r = gap + reach;  // each probe line runs from p - r n to p + r n
+  const glm::vec3 normal = s.feather(i).poses[s.pose].skin_normal;
+  gather_probes(s, i, ps);
+  // Every probe line lies in the box of the probes grown by r along the
+  // normal.
+  glm::vec3 lo = ps.points[0], hi = ps.points[0];
+  for (const glm::vec3& q : ps.points) {
+    lo = glm::min(lo, q);
+    hi = glm::max(hi, q);
+  }
+  const glm::vec3 centre = 0.5f * (lo + hi);
+  const float radius = 0.5f * glm::length(hi - lo);
+  const glm::vec3 pad = r * glm::abs(normal);
+  grid.query(s.layers, lo - pad, hi + pad, ps.near);
+  for (const std::uint32_t a : ps.near) {
+    const std::uint32_t fa = a / 2;
+    if (fa == i || s.ids[fa] == s.ids[i]) continue;
+    // Feathers facing apart (skin normals more than 90 degrees apart) grow
+    // from different sheets of the skin (the two faces of a wing): each
+    // belongs on its own side, and a vane above the probe, on its side, is
+    // wrong. Otherwise a sheet on top of the probe's feather below p + gap n
+    // is wrong, and so is a sheet under it above p - gap n.
+    const bool apart = glm::dot(s.normals[fa], normal) < 0.0f;
+    const bool upward = apart || s.on_top(i, fa);
+    const float band_lo = upward ? -gap : -reach, band_hi = upward ? reach : gap;
+    Line line;
+    if (!s.line_to(a, normal, band_lo, band_hi, line)) continue;
+    if (!s.may_meet(a, line, centre, radius)) continue;
+    s.may_meet_groups(a, line, ps.group_x, ps.group_y, ps.group_z, ps.group_r, ps.group_pass);
+    for (std::size_t gi = 0; gi < ps.groups.size(); ++gi) {
+      if (!ps.group_pass[gi]) continue;
+      const ProbeScratch::Group& g = ps.groups[gi];
+      for (std::uint32_t k = g.from; k < g.to; ++k) {
+        float h, mx, my, t, u;
+        int q;
+        if (!s.meet(a, line, ps.points[k], h, q, mx, my)) continue;
+        s.params_at(a, q, mx, my, t, u);
+        s.crossing(i, ps.probes[k], fa, int(a % 2), t, u, h, upward, apart);
+      }
+    }
+  }
+  std::size_t close = 0;
+  for (const Probe& pr : ps.probes)
+    if (pr.close) ++close;
+  return close;
+}
+
+/// Applies one round's moves to every feather at once (Jacobi: every move
+/// came from the same snapshot), within the caps; marks in `next` the
+/// feathers that moved, and calls options.constrain on them.
+void apply_moves(Solver& s, std::vector<Feather>& feathers, Caps& caps,
+                 const InterpenetrationOptions& options, std::vector<std::uint8_t>& next,
+                 InterpenetrationStats& stats) {
+  const std::size_t n = s.order.size();
+  for (std::uint32_t i = 0; i < n; ++i) {
+    if (!s.present[i]) continue;
+    Feather& f = feathers[s.order[i]];
+    FeatherPose& p = f.poses[s.pose];
+    // The rachis rises, carrying every control barb by its root's rise.
+    float* rise = &s.rachis_up[4 * std::size_t(i)];
+    float* done = &caps.lifted[4 * std::size_t(i)];
+    if (std::isfinite(caps.max_lift)) {
+      const float cap = caps.lift_cap[i];  // of the rachis as it came in
+      for (std::size_t j = 1; j < 4; ++j) {
+        rise[j] = std::max(0.0f, std::min(rise[j], cap - done[j]));
+        done[j] += rise[j];
+      }
+    }
+    if (rise[1] > 0.0f || rise[2] > 0.0f || rise[3] > 0.0f) {
+      const Cubic3 before = p.rachis;
+      for (std::size_t j = 1; j < 4; ++j) p.rachis[j] += rise[j] * p.skin_normal;
+      for (int side = 0; side < 2; ++side)
+        for (int k = 0; k < control_count(f, side); ++k) {
+          const float t = f.params[std::size_t(side)].t[std::size_t(k)];
+          const glm::vec3 carry = bezier_eval(p.rachis, t) - bezier_eval(before, t);
+          for (glm::vec3& cv : p.barbs[std::size_t(side)][std::size_t(k)]) cv += carry;
+        }
+      ++stats.moved;
+      next[i] = 1;
+    }
+    for (int side = 0; side < 2; ++side)
+      for (int k = 0; k < control_count(f, side); ++k) {
+        const std::size_t at = s.barb_index(i, side, k);
+        float angle = s.up[at] - s.down[at];
+        if (std::isfinite(caps.max_turn)) {
+          const float total = std::clamp(caps.turned[at] + angle, -caps.max_turn, caps.max_turn);
+          angle = total - caps.turned[at];
+          caps.turned[at] = total;
+        }
+        if (angle != 0.0f && Solver::turn_barb(p, side, k, angle)) {
+          ++stats.moved;
+          next[i] = 1;
+        }
+      }
+    if (next[i] && options.constrain) options.constrain(f, s.pose);
+  }
+}
+
+/// Solves the solver's motion sample: rounds of probes and moves until no
+/// probe is too close or the rounds run out.
+void solve_sample(Solver& s, std::vector<Feather>& feathers, const InterpenetrationOptions& options,
+                  float max_lift, float max_turn, InterpenetrationStats& stats) {
+  const std::size_t n = s.order.size();
+  const int iterations = std::max(options.iterations, 0);
+  s.build_topology();
+  s.up.assign(2 * n * Limits::kMaxControlBarbs, 0.0f);
+  s.down.assign(s.up.size(), 0.0f);
+  s.rachis_up.assign(4 * n, 0.0f);
+  // What every round so far has lifted each rachis CV and turned each
+  // control barb, against the caps.
+  Caps caps;
+  caps.max_lift = max_lift;
+  caps.max_turn = max_turn;
+  caps.lifted.assign(4 * n, 0.0f);
+  caps.turned.assign(s.up.size(), 0.0f);
+  caps.lift_cap.assign(n, 0.0f);
+  if (std::isfinite(max_lift))
+    for (std::uint32_t i = 0; i < n; ++i)
+      if (s.present[i])
+        caps.lift_cap[i] = max_lift * bezier_arc_length(s.feather(i).poses[s.pose].rachis);
+  std::vector<std::uint8_t> active(s.present.begin(), s.present.end()), next(n);
+  ProbeScratch ps;
+  BoxGrid grid;
+  for (int round = 0;; ++round) {
+    s.place_vertices(active);  // every feather moved last round is active
+    grid.build(s.layers);
+    std::fill(s.up.begin(), s.up.end(), 0.0f);
+    std::fill(s.down.begin(), s.down.end(), 0.0f);
+    std::fill(s.rachis_up.begin(), s.rachis_up.end(), 0.0f);
+    std::fill(next.begin(), next.end(), std::uint8_t(0));
+    std::size_t close = 0, cast = 0;
+    for (std::uint32_t i = 0; i < n; ++i) {
+      if (!active[i]) continue;
+      const std::size_t c = probe_feather(s, i, grid, ps);
+      cast += ps.probes.size();
+      close += c;
+      if (c > 0) next[i] = 1;
+    }
+    if (round == 0) {
+      stats.probes += cast;
+      stats.close_before += close;
+    }
+    stats.rounds = std::max(stats.rounds, round + 1);
+    if (close == 0 || round == iterations) {
+      stats.close_after += close;
+      return;
+    }
+    apply_moves(s, feathers, caps, options, next, stats);
+    std::swap(active, next);
+  }
+}
+
+}  // namespace
+
+InterpenetrationStats resolve_interpenetration(std::vector<Feather>& feathers,
+                                               const InterpenetrationOptions& options) {
+  InterpenetrationStats stats;
+  if (feathers.empty()) return stats;
+  const float gap = options.gap, reach = options.reach;
+  // The caps on what all rounds together may lift a rachis and turn a barb.
+  const float max_lift = std::isnan(options.max_lift) ? 0.0f : std::max(options.max_lift, 0.0f);
+  const float max_turn = std::isnan(options.max_barb_turn)
+                             ? 0.0f
+                             : std::max(options.max_barb_turn, 0.0f) * 3.14159265358979f / 180.0f;
+  if (!(gap > 0.0f) || !std::isfinite(gap) || !(reach > 0.0f) || !std::isfinite(reach))
+    return stats;
+  const int sheet_barbs = std::clamp(options.sheet_barbs, 2, kMaxSheetBarbs);
+
+  // This thread's buffers (unless a constrain that solves again is using
+  // them).
+  ScratchLease<Buffers> lease;
+  Solver s(lease.get());
+  s.feathers = &feathers;
+  s.gap = gap;
+  s.reach = reach;
+  const std::size_t max_poses = prepare(s, feathers, options, sheet_barbs);
+  const std::size_t n = s.order.size();
   for (s.pose = 0; s.pose < max_poses; ++s.pose) {
     s.present.assign(n, 0);
     s.normals.assign(n, glm::vec3(0.0f));
@@ -1041,179 +1272,7 @@ InterpenetrationStats resolve_interpenetration(std::vector<Feather>& feathers,
       s.normals[i] = f.poses[s.pose].skin_normal;
       any = true;
     }
-    if (!any) continue;
-    s.build_topology();
-    s.up.assign(2 * n * Limits::kMaxControlBarbs, 0.0f);
-    s.down.assign(s.up.size(), 0.0f);
-    s.rachis_up.assign(4 * n, 0.0f);
-    // What every round so far has lifted each rachis CV and turned each
-    // control barb, against the caps.
-    std::vector<float> lifted(4 * n, 0.0f), turned(s.up.size(), 0.0f), lift_cap(n, 0.0f);
-    if (std::isfinite(max_lift))
-      for (std::uint32_t i = 0; i < n; ++i)
-        if (s.present[i])
-          lift_cap[i] = max_lift * bezier_arc_length(s.feather(i).poses[s.pose].rachis);
-    std::copy(s.present.begin(), s.present.end(), active.begin());
-    for (int round = 0;; ++round) {
-      s.place_vertices(active);  // every feather moved last round is active
-      grid.build(s.layers);
-      std::fill(s.up.begin(), s.up.end(), 0.0f);
-      std::fill(s.down.begin(), s.down.end(), 0.0f);
-      std::fill(s.rachis_up.begin(), s.rachis_up.end(), 0.0f);
-      std::fill(next.begin(), next.end(), std::uint8_t(0));
-      std::size_t close = 0, cast = 0;
-      for (std::uint32_t i = 0; i < n; ++i) {
-        if (!active[i]) continue;
-        const FeatherPose& p = s.feather(i).poses[s.pose];
-        const glm::vec3 normal = p.skin_normal;
-        const Layer& L0 = s.layers[2 * i];
-        // The probes in groups (the rachis's, then kGroup at a time along
-        // each row), each with the sphere around its points.
-        const std::size_t count = 3 + std::size_t(kSteps) * (s.rows(i, 0) + s.rows(i, 1));
-        probes.resize(count);
-        points.resize(count);
-        groups.clear();
-        std::size_t at = 0;
-        auto group = [&](std::size_t from) {
-          glm::vec3 lo = points[from], hi = points[from];
-          for (std::size_t k = from; k < at; ++k) {
-            lo = glm::min(lo, points[k]);
-            hi = glm::max(hi, points[k]);
-          }
-          groups.push_back({std::uint32_t(from), std::uint32_t(at), 0.5f * (lo + hi),
-                            0.5f * glm::length(hi - lo)});
-        };
-        for (int j = 1; j < 4; ++j) {
-          probes[at] = {-1, std::uint8_t(j), 0, false};
-          points[at++] = bezier_eval(p.rachis, kThirds[j]);
-        }
-        group(0);
-        for (int side = 0; side < 2; ++side) {
-          const std::uint32_t first = s.first_vertex[2 * i + std::uint32_t(side)];
-          for (std::size_t row = 0; row < s.rows(i, side); ++row) {
-            std::size_t from = at;
-            for (int j = 1; j < kPoints; ++j) {
-              probes[at] = {std::int8_t(side), std::uint8_t(j), std::uint16_t(row), false};
-              const glm::vec3& q = s.buf.local[first + row * kPoints + std::size_t(j)];
-              points[at++] = L0.origin + q.x * L0.ex + q.y * L0.ey + q.z * L0.ez;
-              if (j % kGroup == 0) {
-                group(from);
-                from = at;
-              }
-            }
-          }
-        }
-        cast += probes.size();
-        // Every probe line lies in the box of the probes grown by r along
-        // the normal.
-        glm::vec3 lo = points[0], hi = points[0];
-        for (const glm::vec3& q : points) {
-          lo = glm::min(lo, q);
-          hi = glm::max(hi, q);
-        }
-        group_x.resize(groups.size());
-        group_y.resize(groups.size());
-        group_z.resize(groups.size());
-        group_r.resize(groups.size());
-        group_pass.resize(groups.size());
-        for (std::size_t gi = 0; gi < groups.size(); ++gi) {
-          group_x[gi] = groups[gi].centre.x;
-          group_y[gi] = groups[gi].centre.y;
-          group_z[gi] = groups[gi].centre.z;
-          group_r[gi] = groups[gi].radius;
-        }
-        const glm::vec3 centre = 0.5f * (lo + hi);
-        const float radius = 0.5f * glm::length(hi - lo);
-        const glm::vec3 pad = r * glm::abs(normal);
-        grid.query(s.layers, lo - pad, hi + pad, near);
-        for (const std::uint32_t a : near) {
-          const std::uint32_t fa = a / 2;
-          if (fa == i || s.ids[fa] == s.ids[i]) continue;
-          // Feathers facing apart (skin normals more than 90 degrees apart)
-          // grow from different sheets of the skin (the two faces of a
-          // wing): each belongs on its own side, and a vane above the probe,
-          // on its side, is wrong. Otherwise a sheet on top of the probe's
-          // feather below p + gap n is wrong, and so is a sheet under it
-          // above p - gap n.
-          const bool apart = glm::dot(s.normals[fa], normal) < 0.0f;
-          const bool upward = apart || s.on_top(i, fa);
-          const float band_lo = upward ? -gap : -reach, band_hi = upward ? reach : gap;
-          Line line;
-          if (!s.line_to(a, normal, band_lo, band_hi, line)) continue;
-          if (!s.may_meet(a, line, centre, radius)) continue;
-          s.may_meet_groups(a, line, group_x, group_y, group_z, group_r, group_pass);
-          for (std::size_t gi = 0; gi < groups.size(); ++gi) {
-            if (!group_pass[gi]) continue;
-            const ProbeGroup& g = groups[gi];
-            for (std::uint32_t k = g.from; k < g.to; ++k) {
-              float h, mx, my, t, u;
-              int q;
-              if (!s.meet(a, line, points[k], h, q, mx, my)) continue;
-              s.params_at(a, q, mx, my, t, u);
-              s.crossing(i, probes[k], fa, int(a % 2), t, u, h, upward, apart);
-            }
-          }
-        }
-        for (const Probe& pr : probes)
-          if (pr.close) {
-            ++close;
-            next[i] = 1;
-          }
-      }
-      if (round == 0) {
-        stats.probes += cast;
-        stats.close_before += close;
-      }
-      stats.rounds = std::max(stats.rounds, round + 1);
-      if (close == 0 || round == iterations) {
-        stats.close_after += close;
-        break;
-      }
-      // Jacobi: every turn above came from the same snapshot.
-      for (std::uint32_t i = 0; i < n; ++i) {
-        if (!s.present[i]) continue;
-        Feather& f = feathers[s.order[i]];
-        FeatherPose& p = f.poses[s.pose];
-        // The rachis rises, carrying every control barb by its root's rise.
-        float* rise = &s.rachis_up[4 * std::size_t(i)];
-        float* done = &lifted[4 * std::size_t(i)];
-        if (std::isfinite(max_lift)) {
-          const float cap = lift_cap[i];  // of the rachis as it came in
-          for (std::size_t j = 1; j < 4; ++j) {
-            rise[j] = std::max(0.0f, std::min(rise[j], cap - done[j]));
-            done[j] += rise[j];
-          }
-        }
-        if (rise[1] > 0.0f || rise[2] > 0.0f || rise[3] > 0.0f) {
-          const Cubic3 before = p.rachis;
-          for (std::size_t j = 1; j < 4; ++j) p.rachis[j] += rise[j] * p.skin_normal;
-          for (int side = 0; side < 2; ++side)
-            for (int k = 0; k < control_count(f, side); ++k) {
-              const float t = f.params[std::size_t(side)].t[std::size_t(k)];
-              const glm::vec3 carry = bezier_eval(p.rachis, t) - bezier_eval(before, t);
-              for (glm::vec3& cv : p.barbs[std::size_t(side)][std::size_t(k)]) cv += carry;
-            }
-          ++stats.moved;
-          next[i] = 1;
-        }
-        for (int side = 0; side < 2; ++side)
-          for (int k = 0; k < control_count(f, side); ++k) {
-            const std::size_t at = s.barb_index(i, side, k);
-            float angle = s.up[at] - s.down[at];
-            if (std::isfinite(max_turn)) {
-              const float total = std::clamp(turned[at] + angle, -max_turn, max_turn);
-              angle = total - turned[at];
-              turned[at] = total;
-            }
-            if (angle != 0.0f && Solver::turn_barb(p, side, k, angle)) {
-              ++stats.moved;
-              next[i] = 1;
-            }
-          }
-        if (next[i] && options.constrain) options.constrain(f, s.pose);
-      }
-      std::swap(active, next);
-    }
+    if (any) solve_sample(s, feathers, options, max_lift, max_turn, stats);
   }
   return stats;
 }
