@@ -225,9 +225,127 @@ void RachisDynamics::derive_goals(std::size_t i) {
   }
 }
 
-void RachisDynamics::step(const std::vector<std::uint64_t>& ids,
-                          const std::vector<Cubic3>& target_rachises,
-                          const std::vector<float>& stiffness, float dt) {
+namespace {
+
+/// One chain's constants over a step: particles, how many the follicle
+/// holds, sub-steps and their length, the goal spring's share, the damping
+/// per sub-step; the goals and segment lengths at the step's start (g0, s0)
+/// and end (g1, s1), and each particle's acceleration.
+struct ChainStep {
+  int n = 0, held = 1, substeps = 1;
+  float h = 0.0f, alpha = 0.0f, damp = 1.0f;
+  const glm::vec3 *g0 = nullptr, *g1 = nullptr;
+  const float *s0 = nullptr, *s1 = nullptr;
+  const glm::vec3* accel = nullptr;
+
+  /// Goal k and segment length k at fraction u of the step (exactly the
+  /// step's end at its last sub-step).
+  glm::vec3 goal(int k, float u, bool last) const { return last ? g1[k] : g0[k] + u * (g1[k] - g0[k]); }
+  float seg(int k, float u, bool last) const { return last ? s1[k] : s0[k] + u * (s1[k] - s0[k]); }
+};
+
+/// Inextensible: the segment lengths C_k = |x_k - x_k-1| - L_k projected
+/// together, the root immovable and the other particles of equal mass, by
+/// Newton steps on the chain's tridiagonal system (J W J^T) lambda = -C,
+/// then dx = W J^T lambda.
+void project_lengths(glm::vec3* xi, const float* seg_now, const ChainStep& c, bool last) {
+  const int n = c.n, held = c.held;
+  glm::vec3 dir[RachisDynamics::kMaxParticles];
+  double lambda[RachisDynamics::kMaxParticles], upper[RachisDynamics::kMaxParticles];
+  upper[0] = 0.0;
+  for (int iteration = 0; iteration < kDistanceIterations; ++iteration) {
+    for (int k = held; k < n; ++k) {
+      glm::vec3 e = xi[k] - xi[k - 1];
+      float el = glm::length(e);
+      if (el > 1e-30f) {
+        dir[k] = e / el;
+      } else {
+        e = last ? c.g1[k] - c.g1[k - 1] : c.g0[k] - c.g0[k - 1];
+        const float gl = glm::length(e);
+        dir[k] = gl > 1e-30f ? e / gl : glm::vec3(0, 0, 1);
+        el = 0.0f;
+      }
+      lambda[k] = double(seg_now[k]) - double(el);
+    }
+    // Thomas algorithm over the free particles. Diagonal: 1 for the
+    // segment from the last held particle, else 2; off-diagonal
+    // (k, k+1): -dir[k] . dir[k+1].
+    for (int k = held; k < n; ++k) {
+      const double off = k > held ? -double(glm::dot(dir[k - 1], dir[k])) : 0.0;
+      const double pivot = k == held ? 1.0 : 2.0 - off * upper[k - 1];
+      upper[k] = k + 1 < n ? -double(glm::dot(dir[k], dir[k + 1])) / pivot : 0.0;
+      lambda[k] = (lambda[k] - (k > held ? off * lambda[k - 1] : 0.0)) / pivot;
+    }
+    for (int k = n - 2; k >= held; --k) lambda[k] -= upper[k] * lambda[k + 1];
+    for (int k = held; k < n; ++k) {
+      xi[k] += float(lambda[k]) * dir[k];
+      if (k + 1 < n) xi[k] -= float(lambda[k + 1]) * dir[k + 1];
+    }
+  }
+}
+
+/// Sub-step `sub` of one chain: the root onto the skin, the held particles
+/// onto their goals, the others predicted and pulled toward theirs, the
+/// lengths projected, then the velocities.
+void substep(glm::vec3* xi, glm::vec3* vi, const ChainStep& c, int sub) {
+  const int n = c.n, held = c.held;
+  const float h = c.h;
+  const bool last = sub == c.substeps - 1;
+  const float u = float(sub + 1) / float(c.substeps);
+  glm::vec3 x_prev[RachisDynamics::kMaxParticles];
+  float seg_now[RachisDynamics::kMaxParticles];
+  // The root follows the skin exactly.
+  const glm::vec3 root = c.goal(0, u, last);
+  const glm::vec3 droot = root - xi[0];
+  const glm::vec3 vroot = droot / h;
+  xi[0] = root;
+  vi[0] = vroot;
+  // The follicle holds the first segment: its particle follows the goal
+  // exactly, so the rachis leaves the skin as groomed and inertia bends
+  // only the rest of it.
+  for (int k = 1; k < held; ++k) {
+    x_prev[k] = xi[k];
+    xi[k] = c.goal(k, u, last);
+  }
+  // Predict, with the displacement relative to the root's clamped.
+  for (int k = held; k < n; ++k) {
+    const float len = c.seg(k, u, last);
+    glm::vec3 d = h * vi[k] + (h * h) * c.accel[k] - droot;
+    const float dl = glm::length(d), dmax = RachisDynamics::kMaxStepFraction * len;
+    if (dl > dmax) d *= dmax / dl;
+    x_prev[k] = xi[k];
+    xi[k] += droot + d;
+    // Goal constraint: one implicit step of the goal spring.
+    xi[k] += c.alpha * (c.goal(k, u, last) - xi[k]);
+  }
+  for (int k = 1; k < n; ++k) seg_now[k] = c.seg(k, u, last);
+  project_lengths(xi, seg_now, c, last);
+  // Then exact lengths, each particle moved onto its parent's sphere.
+  for (int k = held; k < n; ++k) {
+    const float len = c.seg(k, u, last);
+    const glm::vec3 e = xi[k] - xi[k - 1];
+    const float el = glm::length(e);
+    if (el > 1e-30f) xi[k] = xi[k - 1] + e * (len / el);
+  }
+  // Velocities: the held particles move with the skin; the others, damped
+  // and bounded relative to the root.
+  for (int k = 1; k < held; ++k) vi[k] = (xi[k] - x_prev[k]) / h;
+  for (int k = held; k < n; ++k) {
+    const float len = c.seg(k, u, last);
+    glm::vec3 rel = (xi[k] - x_prev[k]) / h - vroot;
+    rel *= c.damp;
+    const float rl = glm::length(rel), rmax = RachisDynamics::kMaxStepFraction * len / h;
+    if (rl > rmax) rel *= rmax / rl;
+    vi[k] = vroot + rel;
+  }
+}
+
+/// The index of each id; throws std::invalid_argument for mismatched
+/// sizes, a bad dt, a duplicate id, a non-finite target or a stiffness
+/// outside [0, 1].
+std::unordered_map<std::uint64_t, std::size_t> checked_index(
+    const std::vector<std::uint64_t>& ids, const std::vector<Cubic3>& target_rachises,
+    const std::vector<float>& stiffness, float dt) {
   const std::size_t count = ids.size();
   if (target_rachises.size() != count || stiffness.size() != count)
     throw std::invalid_argument("rachis dynamics: " + std::to_string(count) + " ids, " +
@@ -249,7 +367,17 @@ void RachisDynamics::step(const std::vector<std::uint64_t>& ids,
     if (!(stiffness[i] >= 0.0f && stiffness[i] <= 1.0f))
       throw std::invalid_argument("rachis dynamics: stiffness outside [0, 1] at " + which(i));
   }
+  return index;
+}
 
+}  // namespace
+
+void RachisDynamics::step(const std::vector<std::uint64_t>& ids,
+                          const std::vector<Cubic3>& target_rachises,
+                          const std::vector<float>& stiffness, float dt) {
+  std::unordered_map<std::uint64_t, std::size_t> index =
+      checked_index(ids, target_rachises, stiffness, dt);
+  const std::size_t count = ids.size();
   const int n = settings_.particles;
   const std::size_t np = std::size_t(n);
   // The previous state of each follicle, reordered to the new ids.
@@ -278,11 +406,13 @@ void RachisDynamics::step(const std::vector<std::uint64_t>& ids,
   param_.assign(count * np, 0.0f);
   seg_.assign(count * np, 0.0f);
 
-  const int substeps = settings_.substeps;
-  const float h = dt / float(substeps);
-  const double hd = double(dt) / double(substeps);
-  const float damp = float(std::pow(1.0 - double(settings_.damping),
-                                    hd * double(settings_.frame_rate)));
+  ChainStep c;
+  c.n = n;
+  c.held = n > 2 ? 2 : 1;
+  c.substeps = settings_.substeps;
+  c.h = dt / float(c.substeps);
+  const double hd = double(dt) / double(c.substeps);
+  c.damp = float(std::pow(1.0 - double(settings_.damping), hd * double(settings_.frame_rate)));
   const bool has_wind = settings_.wind_strength > 0.0f;
 
   for (std::size_t i = 0; i < count; ++i) {
@@ -290,7 +420,6 @@ void RachisDynamics::step(const std::vector<std::uint64_t>& ids,
     glm::vec3* xi = &x_[i * np];
     glm::vec3* vi = &v_[i * np];
     const glm::vec3* g1 = &goal_[i * np];
-    const float* s1 = &seg_[i * np];
     if (fresh[i] || !settings_.enabled) {
       for (int k = 0; k < n; ++k) {
         xi[k] = g1[k];
@@ -298,104 +427,20 @@ void RachisDynamics::step(const std::vector<std::uint64_t>& ids,
       }
       continue;
     }
-    const glm::vec3* g0 = &prev_goal[i * np];
-    const float* s0 = &prev_seg[i * np];
+    c.g0 = &prev_goal[i * np];
+    c.g1 = g1;
+    c.s0 = &prev_seg[i * np];
+    c.s1 = &seg_[i * np];
     const double spring = goal_spring(stiffness[i]);
-    const float alpha =
-        std::isinf(spring) ? 1.0f : float(spring * hd * hd / (1.0 + spring * hd * hd));
-
+    c.alpha = std::isinf(spring) ? 1.0f : float(spring * hd * hd / (1.0 + spring * hd * hd));
     // The wind varies over seconds and scene units: sampled once per
     // particle per step, where it starts, at the middle of the step.
     glm::vec3 accel[kMaxParticles];
     for (int k = 1; k < n; ++k)
       accel[k] = has_wind ? settings_.gravity + wind(xi[k], time_ + 0.5 * double(dt))
                           : settings_.gravity;
-    glm::vec3 x_prev[kMaxParticles], dir[kMaxParticles];
-    float seg_now[kMaxParticles];
-    double lambda[kMaxParticles], upper[kMaxParticles];
-    upper[0] = 0.0;
-    for (int sub = 0; sub < substeps; ++sub) {
-      const bool last = sub == substeps - 1;
-      const float u = float(sub + 1) / float(substeps);
-      // The root follows the skin exactly.
-      const glm::vec3 root = last ? g1[0] : g0[0] + u * (g1[0] - g0[0]);
-      const glm::vec3 droot = root - xi[0];
-      const glm::vec3 vroot = droot / h;
-      xi[0] = root;
-      vi[0] = vroot;
-      // The follicle holds the first segment: its particle follows the goal
-      // exactly, so the rachis leaves the skin as groomed and inertia bends
-      // only the rest of it.
-      const int held = n > 2 ? 2 : 1;
-      for (int k = 1; k < held; ++k) {
-        x_prev[k] = xi[k];
-        xi[k] = last ? g1[k] : g0[k] + u * (g1[k] - g0[k]);
-      }
-      // Predict, with the displacement relative to the root's clamped.
-      for (int k = held; k < n; ++k) {
-        const float len = last ? s1[k] : s0[k] + u * (s1[k] - s0[k]);
-        glm::vec3 d = h * vi[k] + (h * h) * accel[k] - droot;
-        const float dl = glm::length(d), dmax = kMaxStepFraction * len;
-        if (dl > dmax) d *= dmax / dl;
-        x_prev[k] = xi[k];
-        xi[k] += droot + d;
-        // Goal constraint: one implicit step of the goal spring.
-        const glm::vec3 goal = last ? g1[k] : g0[k] + u * (g1[k] - g0[k]);
-        xi[k] += alpha * (goal - xi[k]);
-      }
-      // Inextensible: the segment lengths C_k = |x_k - x_k-1| - L_k projected
-      // together, the root immovable and the other particles of equal mass,
-      // by Newton steps on the chain's tridiagonal system
-      // (J W J^T) lambda = -C, then dx = W J^T lambda.
-      for (int k = 1; k < n; ++k) seg_now[k] = last ? s1[k] : s0[k] + u * (s1[k] - s0[k]);
-      for (int iteration = 0; iteration < kDistanceIterations; ++iteration) {
-        for (int k = held; k < n; ++k) {
-          glm::vec3 e = xi[k] - xi[k - 1];
-          float el = glm::length(e);
-          if (el > 1e-30f) {
-            dir[k] = e / el;
-          } else {
-            e = last ? g1[k] - g1[k - 1] : g0[k] - g0[k - 1];
-            const float gl = glm::length(e);
-            dir[k] = gl > 1e-30f ? e / gl : glm::vec3(0, 0, 1);
-            el = 0.0f;
-          }
-          lambda[k] = double(seg_now[k]) - double(el);
-        }
-        // Thomas algorithm over the free particles. Diagonal: 1 for the
-        // segment from the last held particle, else 2; off-diagonal
-        // (k, k+1): -dir[k] . dir[k+1].
-        for (int k = held; k < n; ++k) {
-          const double off = k > held ? -double(glm::dot(dir[k - 1], dir[k])) : 0.0;
-          const double pivot = k == held ? 1.0 : 2.0 - off * upper[k - 1];
-          upper[k] = k + 1 < n ? -double(glm::dot(dir[k], dir[k + 1])) / pivot : 0.0;
-          lambda[k] = (lambda[k] - (k > held ? off * lambda[k - 1] : 0.0)) / pivot;
-        }
-        for (int k = n - 2; k >= held; --k) lambda[k] -= upper[k] * lambda[k + 1];
-        for (int k = held; k < n; ++k) {
-          xi[k] += float(lambda[k]) * dir[k];
-          if (k + 1 < n) xi[k] -= float(lambda[k + 1]) * dir[k + 1];
-        }
-      }
-      // Then exact lengths, each particle moved onto its parent's sphere.
-      for (int k = held; k < n; ++k) {
-        const float len = last ? s1[k] : s0[k] + u * (s1[k] - s0[k]);
-        const glm::vec3 e = xi[k] - xi[k - 1];
-        const float el = glm::length(e);
-        if (el > 1e-30f) xi[k] = xi[k - 1] + e * (len / el);
-      }
-      // Velocities: the held particles move with the skin; the others,
-      // damped and bounded relative to the root.
-      for (int k = 1; k < held; ++k) vi[k] = (xi[k] - x_prev[k]) / h;
-      for (int k = held; k < n; ++k) {
-        const float len = last ? s1[k] : s0[k] + u * (s1[k] - s0[k]);
-        glm::vec3 rel = (xi[k] - x_prev[k]) / h - vroot;
-        rel *= damp;
-        const float rl = glm::length(rel), rmax = kMaxStepFraction * len / h;
-        if (rl > rmax) rel *= rmax / rl;
-        vi[k] = vroot + rel;
-      }
-    }
+    c.accel = accel;
+    for (int sub = 0; sub < c.substeps; ++sub) substep(xi, vi, c, sub);
     // Never let round-off beyond single precision poison a chain.
     bool ok = true;
     for (int k = 0; k < n; ++k) ok = ok && finite(xi[k]) && finite(vi[k]);
