@@ -711,12 +711,16 @@ void check_mesh(const Mesh& mesh, const std::string& prefix) {
 
 }  // namespace
 
-std::vector<Follicle> place_follicles(const Mesh& mesh, const FeatherSystem& system,
-                                      int system_index) {
+namespace {
+
+/// Refuses a system index outside [0, 2^24), a bad mesh, a bad spacing and
+/// maps or explicit follicles on a mesh without UVs (InputError naming the
+/// system).
+void check_inputs(const Mesh& mesh, const FeatherSystem& system, int system_index,
+                  const std::string& prefix) {
   if (system_index < 0 || system_index >= (1 << 24))
     throw std::invalid_argument("place_follicles: system index " + std::to_string(system_index) +
                                 " out of range");
-  const std::string prefix = "system '" + system.name + "': ";
   check_mesh(mesh, prefix);
   if (!(std::isfinite(system.spacing_factor) && system.spacing_factor > 0.0f))
     throw InputError(prefix + "spacing is " + number_text(system.spacing_factor) +
@@ -732,12 +736,12 @@ std::vector<Follicle> place_follicles(const Mesh& mesh, const FeatherSystem& sys
       throw InputError(prefix + "explicit follicle at uv " + uv_text(system.follicles.front()) +
                        " needs UVs, but the mesh has none");
   }
+}
 
-  const SpacingField field(system, prefix);
-  const Surface surface(mesh);
+/// The strata to throw darts in, and the integral of 1 / r^2 for the
+/// estimate of how many follicles there will be.
+Strata make_strata(const Mesh& mesh, const Surface& surface, const SpacingField& field) {
   const int triangles = int(mesh.triangles.size());
-
-  // 1. Strata, and the integral of 1 / r^2 for the estimate.
   Strata strata;
   if (!field.uses_maps()) {
     const double r = field.at(glm::vec2(0.0f));
@@ -751,106 +755,89 @@ std::vector<Follicle> place_follicles(const Mesh& mesh, const FeatherSystem& sys
         strata.expected += area / (r * r);
       }
     }
-  } else {
-    MapStrata split(surface, field, strata);
-    // The smallest spacing at any triangle's corners and centroid: the scale
-    // of pieces where nothing grows at the corners of a triangle.
-    double reference = 0.0;
-    for (int t = 0; t < triangles; ++t)
-      for (int i = 0; i < 4; ++i) {
-        const glm::dvec2 uv =
-            i < 3 ? glm::dvec2(surface.corner_uv(t, i))
-                  : (glm::dvec2(surface.corner_uv(t, 0)) + glm::dvec2(surface.corner_uv(t, 1)) +
-                     glm::dvec2(surface.corner_uv(t, 2))) /
-                        3.0;
-        const double r = field.at(glm::vec2(uv));
-        if (r > 0.0) reference = reference > 0.0 ? std::min(reference, r) : r;
-      }
-    split.set_reference(reference);
-    for (int t = 0; t < triangles; ++t) {
-      const double area = surface.area(t);
-      if (std::isfinite(area) && area > 0.0) split.triangle(t, area);
-    }
+    return strata;
   }
-
-  // 2. Refuse before generating when there would be too many.
-  const double estimate = kPacking * strata.expected + double(system.follicles.size());
-  if (estimate > double(system.max_follicles))
-    throw InputError(
-        prefix + "about " +
-        (estimate < 1e15 ? std::to_string(std::llround(estimate)) : number_text(estimate)) +
-        " follicles would be placed, more than max_follicles " +
-        std::to_string(system.max_follicles));
-
-  // Explicit follicles are found first, so that a bad one fails fast.
-  std::vector<Follicle> explicit_follicles;
-  if (!system.follicles.empty()) {
-    const UvLocator locator(mesh);
-    for (const glm::vec2& uv : system.follicles) {
-      Follicle f;
-      if (!locator.locate(uv, f.triangle, f.barycentric))
-        throw InputError(prefix + "explicit follicle at uv " + uv_text(uv) +
-                         " lies on no triangle of the mesh");
-      if (system.bare && system.bare->sample(uv).r >= 0.5f)
-        throw InputError(prefix + "explicit follicle at uv " + uv_text(uv) +
-                         " lies on bare skin (the groom's bare map)");
-      f.uv = uv;
-      explicit_follicles.push_back(f);
+  MapStrata split(surface, field, strata);
+  // The smallest spacing at any triangle's corners and centroid: the scale
+  // of pieces where nothing grows at the corners of a triangle.
+  double reference = 0.0;
+  for (int t = 0; t < triangles; ++t)
+    for (int i = 0; i < 4; ++i) {
+      const glm::dvec2 uv =
+          i < 3 ? glm::dvec2(surface.corner_uv(t, i))
+                : (glm::dvec2(surface.corner_uv(t, 0)) + glm::dvec2(surface.corner_uv(t, 1)) +
+                   glm::dvec2(surface.corner_uv(t, 2))) /
+                      3.0;
+      const double r = field.at(glm::vec2(uv));
+      if (r > 0.0) reference = reference > 0.0 ? std::min(reference, r) : r;
     }
+  split.set_reference(reference);
+  for (int t = 0; t < triangles; ++t) {
+    const double area = surface.area(t);
+    if (std::isfinite(area) && area > 0.0) split.triangle(t, area);
   }
+  return strata;
+}
 
-  // 3. Dart throwing.
+/// The groom's explicit follicles, each located on the mesh; throws
+/// InputError for one on no triangle or on bare skin.
+std::vector<Follicle> explicit_follicles(const Mesh& mesh, const FeatherSystem& system,
+                                         const std::string& prefix) {
   std::vector<Follicle> out;
-  if (!strata.strata.empty()) {
-    const std::vector<Stratum>& all = strata.strata;
-    double c0 = all.front().spacing;
-    for (const Stratum& s : all) c0 = std::min(c0, s.spacing);
-    PlacedFollicles placed(c0);
-    Random random(system.seed, system_index);
-    const std::size_t max_total = std::size_t(std::max(0, system.max_follicles));
-    const std::size_t limit = max_total - std::min(max_total, explicit_follicles.size());
+  if (system.follicles.empty()) return out;
+  const UvLocator locator(mesh);
+  for (const glm::vec2& uv : system.follicles) {
+    Follicle f;
+    if (!locator.locate(uv, f.triangle, f.barycentric))
+      throw InputError(prefix + "explicit follicle at uv " + uv_text(uv) +
+                       " lies on no triangle of the mesh");
+    if (system.bare && system.bare->sample(uv).r >= 0.5f)
+      throw InputError(prefix + "explicit follicle at uv " + uv_text(uv) +
+                       " lies on bare skin (the groom's bare map)");
+    f.uv = uv;
+    out.push_back(f);
+  }
+  return out;
+}
 
-    auto try_at = [&](int triangle, const glm::dvec2& b) {
-      const SurfacePoint p = surface.point(triangle, b);
-      const double r = field.at(p.uv);
-      if (r <= 0.0) return;
-      const int level = placed.level_of(r);
-      if (level < 0)
-        throw InputError(prefix + "the spacing varies too much (from " + number_text(c0) + " to " +
-                         number_text(r) + ")");
-      if (placed.conflicts(p.position, r, level)) return;
-      if (placed.size() >= limit)
-        throw InputError(prefix + "more than max_follicles " +
-                         std::to_string(system.max_follicles) + " follicles would be placed");
-      placed.add(p.position, r, level);
-      Follicle f;
-      f.triangle = triangle;
-      f.barycentric = p.barycentric;
-      f.uv = p.uv;
-      out.push_back(f);
-    };
+/// Dart throwing and gap filling over the strata: each candidate point is
+/// kept when no follicle placed so far lies within its spacing.
+class Darts {
+ public:
+  Darts(const Surface& surface, const SpacingField& field, const Strata& strata,
+        const FeatherSystem& system, int system_index, std::size_t limit,
+        const std::string& prefix)
+      : surface_(surface), field_(field), strata_(strata), system_(system), prefix_(prefix),
+        limit_(limit), c0_(smallest_spacing(strata)), placed_(c0_),
+        random_(system.seed, system_index) {}
 
-    const std::vector<double>& cdf = strata.cdf;
+  /// Darts at random over the strata, in proportion to their weight.
+  void throw_darts() {
+    const std::vector<Stratum>& all = strata_.strata;
+    const std::vector<double>& cdf = strata_.cdf;
     const double draws = std::ceil(kDraws * cdf.back());
     for (double n = 0.0; n < draws; n += 1.0) {
-      const double u = random.uniform01() * cdf.back();
+      const double u = random_.uniform01() * cdf.back();
       const std::size_t s = std::size_t(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin());
       const Stratum& stratum = all[std::min(s, all.size() - 1)];
-      try_at(stratum.triangle, random_in(strata.piece(stratum), random));
+      try_at(stratum.triangle, random_in(strata_.piece(stratum), random_));
     }
+  }
 
-    // 4. Gap filling.
+  /// Then every piece of a stratum that no follicle covers yet, bisected
+  /// down to a leaf, gets a dart of its own.
+  void fill_gaps() {
     struct FillPiece {
       Piece piece;
       glm::dvec3 p[3];
       int depth;
     };
     std::vector<FillPiece> fill;
-    for (const Stratum& stratum : all) {
+    for (const Stratum& stratum : strata_.strata) {
       const int t = stratum.triangle;
       const double leaf = kFillLeaf * stratum.spacing;
-      FillPiece root{strata.piece(stratum), {}, 0};
-      for (int i = 0; i < 3; ++i) root.p[i] = surface.position(t, root.piece.b[i]);
+      FillPiece root{strata_.piece(stratum), {}, 0};
+      for (int i = 0; i < 3; ++i) root.p[i] = surface_.position(t, root.piece.b[i]);
       fill.assign(1, root);
       while (!fill.empty()) {
         const FillPiece f = fill.back();
@@ -866,9 +853,9 @@ std::vector<Follicle> place_follicles(const Mesh& mesh, const FeatherSystem& sys
             edge = i;
           }
         }
-        if (placed.covers(c, rho)) continue;
+        if (placed_.covers(c, rho)) continue;
         if (longest <= leaf || f.depth >= kMaxFillDepth) {
-          try_at(t, random_in(f.piece, random));
+          try_at(t, random_in(f.piece, random_));
           continue;
         }
         FillPiece a, b;
@@ -884,7 +871,82 @@ std::vector<Follicle> place_follicles(const Mesh& mesh, const FeatherSystem& sys
     }
   }
 
-  out.insert(out.end(), explicit_follicles.begin(), explicit_follicles.end());
+  std::vector<Follicle>& follicles() { return out_; }
+
+ private:
+  static double smallest_spacing(const Strata& strata) {
+    double c0 = strata.strata.front().spacing;
+    for (const Stratum& s : strata.strata) c0 = std::min(c0, s.spacing);
+    return c0;
+  }
+
+  void try_at(int triangle, const glm::dvec2& b) {
+    const SurfacePoint p = surface_.point(triangle, b);
+    const double r = field_.at(p.uv);
+    if (r <= 0.0) return;
+    const int level = placed_.level_of(r);
+    if (level < 0)
+      throw InputError(prefix_ + "the spacing varies too much (from " + number_text(c0_) + " to " +
+                       number_text(r) + ")");
+    if (placed_.conflicts(p.position, r, level)) return;
+    if (placed_.size() >= limit_)
+      throw InputError(prefix_ + "more than max_follicles " +
+                       std::to_string(system_.max_follicles) + " follicles would be placed");
+    placed_.add(p.position, r, level);
+    Follicle f;
+    f.triangle = triangle;
+    f.barycentric = p.barycentric;
+    f.uv = p.uv;
+    out_.push_back(f);
+  }
+
+  const Surface& surface_;
+  const SpacingField& field_;
+  const Strata& strata_;
+  const FeatherSystem& system_;
+  const std::string& prefix_;
+  std::size_t limit_;
+  double c0_;
+  PlacedFollicles placed_;
+  Random random_;
+  std::vector<Follicle> out_;
+};
+
+}  // namespace
+
+std::vector<Follicle> place_follicles(const Mesh& mesh, const FeatherSystem& system,
+                                      int system_index) {
+  const std::string prefix = "system '" + system.name + "': ";
+  check_inputs(mesh, system, system_index, prefix);
+  const SpacingField field(system, prefix);
+  const Surface surface(mesh);
+  // 1. Strata, and the integral of 1 / r^2 for the estimate.
+  const Strata strata = make_strata(mesh, surface, field);
+
+  // 2. Refuse before generating when there would be too many.
+  const double estimate = kPacking * strata.expected + double(system.follicles.size());
+  if (estimate > double(system.max_follicles))
+    throw InputError(
+        prefix + "about " +
+        (estimate < 1e15 ? std::to_string(std::llround(estimate)) : number_text(estimate)) +
+        " follicles would be placed, more than max_follicles " +
+        std::to_string(system.max_follicles));
+
+  // Explicit follicles are found first, so that a bad one fails fast.
+  const std::vector<Follicle> explicit_ones = explicit_follicles(mesh, system, prefix);
+
+  // 3. Dart throwing, 4. gap filling.
+  std::vector<Follicle> out;
+  if (!strata.strata.empty()) {
+    const std::size_t max_total = std::size_t(std::max(0, system.max_follicles));
+    const std::size_t limit = max_total - std::min(max_total, explicit_ones.size());
+    Darts darts(surface, field, strata, system, system_index, limit, prefix);
+    darts.throw_darts();
+    darts.fill_gaps();
+    out = std::move(darts.follicles());
+  }
+
+  out.insert(out.end(), explicit_ones.begin(), explicit_ones.end());
   for (std::size_t i = 0; i < out.size(); ++i)
     out[i].id = (std::uint64_t(system_index) << 40) | std::uint64_t(i);
   return out;
