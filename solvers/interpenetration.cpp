@@ -331,7 +331,6 @@ struct Solver {
       build_sheet(2 * i + std::uint32_t(side));
     }
   }
-
   /// A sheet's vertices in its frame, its boxes, and its raster: about a
   /// cell per quad over the box of its vertices, each cell naming the first
   /// quad (in order) that covers its centre; a quad that covers no centre
@@ -339,26 +338,7 @@ struct Solver {
   void build_sheet(std::uint32_t sheet) {
     Layer& L = layers[sheet];
     const std::uint32_t v0 = first_vertex[sheet];
-    const std::uint32_t v1 = v0 + std::uint32_t(kPoints * rows(sheet / 2, int(sheet % 2)));
-    L.lo = glm::vec3(std::numeric_limits<float>::max());
-    L.hi = -L.lo;
-    L.xmin = L.ymin = L.hmin = std::numeric_limits<float>::max();
-    L.xmax = L.ymax = L.hmax = -std::numeric_limits<float>::max();
-    const std::uint32_t base = first_vertex[sheet & ~1u];  // world[] starts at the left side's
-    for (std::uint32_t v = v0; v < v1; ++v) {
-      const glm::vec3& wv = buf.world[v - base];
-      const glm::vec3 d = wv - L.origin;
-      const glm::vec3 q(glm::dot(d, L.ex), glm::dot(d, L.ey), glm::dot(d, L.ez));
-      buf.local[v] = q;
-      L.lo = glm::min(L.lo, wv);
-      L.hi = glm::max(L.hi, wv);
-      L.xmin = std::min(L.xmin, q.x);
-      L.xmax = std::max(L.xmax, q.x);
-      L.ymin = std::min(L.ymin, q.y);
-      L.ymax = std::max(L.ymax, q.y);
-      L.hmin = std::min(L.hmin, q.z);
-      L.hmax = std::max(L.hmax, q.z);
-    }
+    place_in_frame(sheet);
     L.w = L.h = L.tw = 0;
     const std::uint32_t quads = L.quads;
     const float W = L.xmax - L.xmin, H = L.ymax - L.ymin;
@@ -382,49 +362,91 @@ struct Solver {
     L.inv_cell = 1.0f / cell;
     buf.raster.assign(std::size_t(w) * std::size_t(h), 0);
     buf.planes.resize(quads);
+    for (std::uint32_t q = 0; q < quads; ++q) raster_quad(L, v0, q, cell);
+    cells_and_tiles(L, cell, W, H);
+  }
+
+  /// The sheet's vertices in its frame (buf.local) and its boxes, in the
+  /// world and in its frame.
+  void place_in_frame(std::uint32_t sheet) {
+    Layer& L = layers[sheet];
+    const std::uint32_t v0 = first_vertex[sheet];
+    const std::uint32_t v1 = v0 + std::uint32_t(kPoints * rows(sheet / 2, int(sheet % 2)));
+    L.lo = glm::vec3(std::numeric_limits<float>::max());
+    L.hi = -L.lo;
+    L.xmin = L.ymin = L.hmin = std::numeric_limits<float>::max();
+    L.xmax = L.ymax = L.hmax = -std::numeric_limits<float>::max();
+    const std::uint32_t base = first_vertex[sheet & ~1u];  // world[] starts at the left side's
+    for (std::uint32_t v = v0; v < v1; ++v) {
+      const glm::vec3& wv = buf.world[v - base];
+      const glm::vec3 d = wv - L.origin;
+      const glm::vec3 q(glm::dot(d, L.ex), glm::dot(d, L.ey), glm::dot(d, L.ez));
+      buf.local[v] = q;
+      L.lo = glm::min(L.lo, wv);
+      L.hi = glm::max(L.hi, wv);
+      L.xmin = std::min(L.xmin, q.x);
+      L.xmax = std::max(L.xmax, q.x);
+      L.ymin = std::min(L.ymin, q.y);
+      L.ymax = std::max(L.ymax, q.y);
+      L.hmin = std::min(L.hmin, q.z);
+      L.hmax = std::max(L.hmax, q.z);
+    }
+  }
+
+  /// Quad q of the sheet whose vertices start at v0: its plane
+  /// (buf.planes), and its number in every raster cell whose centre it
+  /// covers and that no earlier quad named (or, covering none, in the cell
+  /// of its centre).
+  void raster_quad(const Layer& L, std::uint32_t v0, std::uint32_t q, float cell) {
+    const int w = L.w, h = L.h;
     std::uint16_t* raster = buf.raster.data();
-    for (std::uint32_t q = 0; q < quads; ++q) {
-      const std::uint32_t a = v0 + (q / kSteps) * kPoints + q % kSteps;
-      const glm::vec2 c[4] = {glm::vec2(buf.local[a]), glm::vec2(buf.local[a + 1]),
-                              glm::vec2(buf.local[a + kPoints + 1]), glm::vec2(buf.local[a + kPoints])};
-      {
-        const glm::vec3 nn = glm::cross(buf.local[a + kPoints + 1] - buf.local[a],
-                                        buf.local[a + kPoints] - buf.local[a + 1]);
-        const glm::vec3 mid =
-            0.25f * (buf.local[a] + buf.local[a + 1] + buf.local[a + kPoints + 1] + buf.local[a + kPoints]);
-        Cell& pl = buf.planes[q];
-        if (std::abs(nn.z) > 1e-30f) {
-          pl.gx = -nn.x / nn.z;
-          pl.gy = -nn.y / nn.z;
-        } else {
-          pl.gx = pl.gy = 0.0f;
-        }
-        pl.h0 = mid.z - pl.gx * mid.x - pl.gy * mid.y;
+    const std::uint32_t a = v0 + (q / kSteps) * kPoints + q % kSteps;
+    const glm::vec2 c[4] = {glm::vec2(buf.local[a]), glm::vec2(buf.local[a + 1]),
+                            glm::vec2(buf.local[a + kPoints + 1]), glm::vec2(buf.local[a + kPoints])};
+    {
+      const glm::vec3 nn = glm::cross(buf.local[a + kPoints + 1] - buf.local[a],
+                                      buf.local[a + kPoints] - buf.local[a + 1]);
+      const glm::vec3 mid =
+          0.25f * (buf.local[a] + buf.local[a + 1] + buf.local[a + kPoints + 1] + buf.local[a + kPoints]);
+      Cell& pl = buf.planes[q];
+      if (std::abs(nn.z) > 1e-30f) {
+        pl.gx = -nn.x / nn.z;
+        pl.gy = -nn.y / nn.z;
+      } else {
+        pl.gx = pl.gy = 0.0f;
       }
-      const glm::vec2 lo = glm::min(glm::min(c[0], c[1]), glm::min(c[2], c[3]));
-      const glm::vec2 hi = glm::max(glm::max(c[0], c[1]), glm::max(c[2], c[3]));
-      // Cells whose centre x0 + (cx + 1/2) cell lies in [lo, hi].
-      const int cx0 = ceil_in((lo.x - L.x0) * L.inv_cell - 0.5f, 0, w);
-      const int cx1 = floor_in((hi.x - L.x0) * L.inv_cell - 0.5f, -1, w - 1);
-      const int cy0 = ceil_in((lo.y - L.y0) * L.inv_cell - 0.5f, 0, h);
-      const int cy1 = floor_in((hi.y - L.y0) * L.inv_cell - 0.5f, -1, h - 1);
-      bool any = false;
-      for (int cy = cy0; cy <= cy1; ++cy)
-        for (int cx = cx0; cx <= cx1; ++cx) {
-          const glm::vec2 at(L.x0 + (float(cx) + 0.5f) * cell, L.y0 + (float(cy) + 0.5f) * cell);
-          if (!in_triangle(at, c[0], c[1], c[2]) && !in_triangle(at, c[0], c[2], c[3])) continue;
-          any = true;
-          std::uint16_t& slot = raster[std::size_t(cy) * std::size_t(w) + std::size_t(cx)];
-          if (slot == 0) slot = std::uint16_t(q + 1);
-        }
-      if (!any) {
-        const glm::vec2 m = 0.25f * (c[0] + c[1] + c[2] + c[3]);
-        const int cx = std::clamp(int((m.x - L.x0) * L.inv_cell), 0, w - 1);
-        const int cy = std::clamp(int((m.y - L.y0) * L.inv_cell), 0, h - 1);
+      pl.h0 = mid.z - pl.gx * mid.x - pl.gy * mid.y;
+    }
+    const glm::vec2 lo = glm::min(glm::min(c[0], c[1]), glm::min(c[2], c[3]));
+    const glm::vec2 hi = glm::max(glm::max(c[0], c[1]), glm::max(c[2], c[3]));
+    // Cells whose centre x0 + (cx + 1/2) cell lies in [lo, hi].
+    const int cx0 = ceil_in((lo.x - L.x0) * L.inv_cell - 0.5f, 0, w);
+    const int cx1 = floor_in((hi.x - L.x0) * L.inv_cell - 0.5f, -1, w - 1);
+    const int cy0 = ceil_in((lo.y - L.y0) * L.inv_cell - 0.5f, 0, h);
+    const int cy1 = floor_in((hi.y - L.y0) * L.inv_cell - 0.5f, -1, h - 1);
+    bool any = false;
+    for (int cy = cy0; cy <= cy1; ++cy)
+      for (int cx = cx0; cx <= cx1; ++cx) {
+        const glm::vec2 at(L.x0 + (float(cx) + 0.5f) * cell, L.y0 + (float(cy) + 0.5f) * cell);
+        if (!in_triangle(at, c[0], c[1], c[2]) && !in_triangle(at, c[0], c[2], c[3])) continue;
+        any = true;
         std::uint16_t& slot = raster[std::size_t(cy) * std::size_t(w) + std::size_t(cx)];
         if (slot == 0) slot = std::uint16_t(q + 1);
       }
+    if (!any) {
+      const glm::vec2 m = 0.25f * (c[0] + c[1] + c[2] + c[3]);
+      const int cx = std::clamp(int((m.x - L.x0) * L.inv_cell), 0, w - 1);
+      const int cy = std::clamp(int((m.y - L.y0) * L.inv_cell), 0, h - 1);
+      std::uint16_t& slot = raster[std::size_t(cy) * std::size_t(w) + std::size_t(cx)];
+      if (slot == 0) slot = std::uint16_t(q + 1);
     }
+  }
+
+  /// Every cell's plane (a free cell beside a named one taking that quad),
+  /// and each tile's lowest and highest height, grown by a margin.
+  void cells_and_tiles(Layer& L, float cell, float W, float H) {
+    const int w = L.w, h = L.h;
+    const std::uint16_t* raster = buf.raster.data();
     L.tw = (w + kTile - 1) / kTile;
     const int th = (h + kTile - 1) / kTile;
     glm::vec2* tiles = &buf.tiles[L.first_tile];
