@@ -678,36 +678,11 @@ std::string read_text(const std::string& path) {
   return text;
 }
 
-}  // namespace
+using K = const std::string&;
 
-Groom read_groom(const std::string& path) {
-  std::string folder = fs::path(path).parent_path().string();
-  if (folder.empty()) folder = ".";
-  return parse_groom(read_text(path), path, folder);
-}
-
-Groom parse_groom(const std::string& text, const std::string& path, const std::string& folder) {
-  Groom g;
-  g.path = path;
-  g.folder = folder.empty() ? "." : folder;
-  const json doc = parse(path, text);
-  Reader r(path, g.folder);
-  if (!doc.is_object())
-    r.fail("", "expected a JSON object at the top level, got " + std::string(type_name(doc)));
-
-  // The version first: a newer groom may have keys this reader does not know.
-  optional(doc, "", "version", [&](const json& v, const std::string& k) {
-    const long long version = r.integer(v, k, Range::any());
-    if (version != 1) r.fail(k, "groom version " + v.dump() + " is not supported (only 1 is read)");
-  });
-  const json& top =
-      r.object(doc, "",
-               {"version", "cache", "rest_frame", "frames", "name", "header", "format",
-                "pixel_samples", "shading_rate", "display", "camera", "lights", "skin",
-                "feather_surface", "group_size", "feathers_per_procedural", "shutter",
-                "motion_samples", "solvers", "systems", "shading", "shadows", "bare", "renderer"});
-  using K = const std::string&;
-  read_cache(r, top, g);
+/// The frame's keys: rest frame, frames, name, header, format, samples,
+/// shading rate, display and camera.
+void read_frame_keys(Reader& r, const json& top, Groom& g) {
   optional(top, "", "rest_frame",
            [&](const json& v, K k) { g.rest_frame = r.int32(v, k, -1000000000, 1000000000); });
   optional(top, "", "frames", [&](const json& v, K k) {
@@ -743,6 +718,10 @@ Groom parse_groom(const std::string& text, const std::string& path, const std::s
            [&](const json& v, K k) { g.shading_rate = r.real(v, k, Range::above(0.0)); });
   optional(top, "", "display", [&](const json& v, K k) { read_display(r, v, k, g.display); });
   optional(top, "", "camera", [&](const json& v, K k) { read_camera(r, v, k, g); });
+}
+
+/// The lights (a distant light and an ambient one when there are none).
+void read_lights(Reader& r, const json& top, Groom& g) {
   if (auto it = top.find("lights"); it != top.end()) {
     r.array(*it, "lights");
     for (std::size_t i = 0; i < it->size(); ++i) {
@@ -761,6 +740,10 @@ Groom parse_groom(const std::string& text, const std::string& path, const std::s
     g.lights = {Light{}, ambient};
     g.lights[0].name = "light0";
   }
+}
+
+/// The skin, the shading, the shadows, the grouping and the shutter.
+void read_look(Reader& r, const json& top, Groom& g) {
   optional(top, "", "skin", [&](const json& v, K k) {
     r.object(v, k, {"render", "color", "surface"});
     optional(v, k, "render", [&](const json& x, K kk) { g.skin = r.boolean(x, kk); });
@@ -794,89 +777,84 @@ Groom parse_groom(const std::string& text, const std::string& path, const std::s
     g.shutter_open = s[0];
     g.shutter_close = s[1];
   });
-  optional(top, "", "solvers", [&](const json& v, K k) {
-    SolverSettings& s = g.solvers;
-    r.object(v, k, {"barbs", "interpenetration", "coherence", "slide", "dynamics"});
-    optional(v, k, "barbs", [&](const json& x, K kk) {
-      r.object(x, kk, {"enabled", "offset"});
-      optional(x, kk, "enabled", [&](const json& y, K ky) { s.barbs = r.boolean(y, ky); });
-      optional(x, kk, "offset",
-               [&](const json& y, K ky) { s.skin_offset = r.real(y, ky, Range::within(0.0, 1.0)); });
-    });
-    optional(v, k, "interpenetration", [&](const json& x, K kk) {
-      r.object(x, kk, {"enabled", "gap", "iterations", "sheet_barbs", "max_lift", "max_barb_turn"});
-      optional(x, kk, "enabled",
-               [&](const json& y, K ky) { s.interpenetration = r.boolean(y, ky); });
-      optional(x, kk, "gap", [&](const json& y, K ky) {
-        s.interpenetration_gap = r.real(y, ky, Range::within(0.0, 1e15));
-      });
-      optional(x, kk, "iterations", [&](const json& y, K ky) {
-        s.interpenetration_iterations = r.int32(y, ky, 0, 1000);
-      });
-      optional(x, kk, "sheet_barbs", [&](const json& y, K ky) {
-        s.interpenetration_sheet_barbs = r.int32(y, ky, 2, kMaxSheetBarbs);
-      });
-      optional(x, kk, "max_lift", [&](const json& y, K ky) {
-        s.interpenetration_max_lift = r.real(y, ky, Range::within(0.0, 1e6));
-      });
-      optional(x, kk, "max_barb_turn", [&](const json& y, K ky) {
-        s.interpenetration_max_barb_turn = r.real(y, ky, Range::within(0.0, 180.0));
-      });
-    });
-    optional(v, k, "coherence", [&](const json& x, K kk) {
-      r.object(x, kk, {"enabled", "max_turn"});
-      optional(x, kk, "enabled", [&](const json& y, K ky) { s.coherence = r.boolean(y, ky); });
-      optional(x, kk, "max_turn",
-               [&](const json& y, K ky) { s.max_turn = r.real(y, ky, Range::within(0.0, 180.0)); });
-    });
-    optional(v, k, "slide", [&](const json& x, K kk) {
-      r.object(x, kk, {"enabled"});
-      optional(x, kk, "enabled", [&](const json& y, K ky) { s.slide = r.boolean(y, ky); });
-    });
-    optional(v, k, "dynamics", [&](const json& x, K kk) {
-      DynamicsSettings& d = s.dynamics;
-      r.object(x, kk, {"enabled", "particles", "substeps", "damping", "gravity", "wind",
-                       "frame_rate", "seed", "preroll"});
-      optional(x, kk, "preroll", [&](const json& y, K ky) { s.preroll = r.int32(y, ky, 0, 100000); });
-      optional(x, kk, "enabled", [&](const json& y, K ky) { d.enabled = r.boolean(y, ky); });
-      optional(x, kk, "particles",
-               [&](const json& y, K ky) { d.particles = r.int32(y, ky, 2, kMaxDynamicsParticles); });
-      optional(x, kk, "substeps",
-               [&](const json& y, K ky) { d.substeps = r.int32(y, ky, 1, kMaxDynamicsSubsteps); });
-      optional(x, kk, "damping",
-               [&](const json& y, K ky) { d.damping = r.real(y, ky, Range::within(0.0, 1.0)); });
-      optional(x, kk, "gravity", [&](const json& y, K ky) { d.gravity = r.vec3(y, ky); });
-      optional(x, kk, "frame_rate",
-               [&](const json& y, K ky) { d.frame_rate = r.real(y, ky, Range::above(0.0)); });
-      optional(x, kk, "seed", [&](const json& y, K ky) {
-        d.seed = std::uint64_t(r.int32(y, ky, 0, std::numeric_limits<int>::max()));
-      });
-      optional(x, kk, "wind", [&](const json& y, K ky) {
-        r.object(y, ky, {"direction", "strength", "turbulence"});
-        optional(y, ky, "direction",
-                 [&](const json& z, K kz) { d.wind_direction = r.vec3(z, kz); });
-        optional(y, ky, "strength", [&](const json& z, K kz) {
-          d.wind_strength = r.real(z, kz, Range::at_least(0.0));
-        });
-        optional(y, ky, "turbulence", [&](const json& z, K kz) {
-          d.wind_turbulence = r.real(z, kz, Range::at_least(0.0));
-        });
-      });
-    });
-  });
-  optional(top, "", "motion_samples", [&](const json& v, K k) {
-    g.motion_samples = r.int32(v, k, 1, Limits::kMaxMotionSamples);
-  });
+}
 
-  optional(top, "", "bare", [&](const json& v, K k) {
-    if (!v.is_string()) r.expected(k, "a string (an OpenEXR file)", v);
-    g.bare = r.map(v, k);
+/// solvers.dynamics: the simulation's settings and the preroll.
+void read_dynamics(Reader& r, const json& x, K kk, SolverSettings& s) {
+  DynamicsSettings& d = s.dynamics;
+  r.object(x, kk, {"enabled", "particles", "substeps", "damping", "gravity", "wind",
+                   "frame_rate", "seed", "preroll"});
+  optional(x, kk, "preroll", [&](const json& y, K ky) { s.preroll = r.int32(y, ky, 0, 100000); });
+  optional(x, kk, "enabled", [&](const json& y, K ky) { d.enabled = r.boolean(y, ky); });
+  optional(x, kk, "particles",
+           [&](const json& y, K ky) { d.particles = r.int32(y, ky, 2, kMaxDynamicsParticles); });
+  optional(x, kk, "substeps",
+           [&](const json& y, K ky) { d.substeps = r.int32(y, ky, 1, kMaxDynamicsSubsteps); });
+  optional(x, kk, "damping",
+           [&](const json& y, K ky) { d.damping = r.real(y, ky, Range::within(0.0, 1.0)); });
+  optional(x, kk, "gravity", [&](const json& y, K ky) { d.gravity = r.vec3(y, ky); });
+  optional(x, kk, "frame_rate",
+           [&](const json& y, K ky) { d.frame_rate = r.real(y, ky, Range::above(0.0)); });
+  optional(x, kk, "seed", [&](const json& y, K ky) {
+    d.seed = std::uint64_t(r.int32(y, ky, 0, std::numeric_limits<int>::max()));
   });
-  optional(top, "", "renderer", [&](const json& v, K k) {
-    if (!parse_renderer_family(r.string(v, k), g.renderer))
-      r.fail(k, "expected \"any\", \"prman\", \"3delight\" or \"aqsis\", got " + v.dump());
+  optional(x, kk, "wind", [&](const json& y, K ky) {
+    r.object(y, ky, {"direction", "strength", "turbulence"});
+    optional(y, ky, "direction",
+             [&](const json& z, K kz) { d.wind_direction = r.vec3(z, kz); });
+    optional(y, ky, "strength", [&](const json& z, K kz) {
+      d.wind_strength = r.real(z, kz, Range::at_least(0.0));
+    });
+    optional(y, ky, "turbulence", [&](const json& z, K kz) {
+      d.wind_turbulence = r.real(z, kz, Range::at_least(0.0));
+    });
   });
+}
 
+/// "solvers": each solver's switch and settings.
+void read_solvers(Reader& r, const json& v, K k, SolverSettings& s) {
+  r.object(v, k, {"barbs", "interpenetration", "coherence", "slide", "dynamics"});
+  optional(v, k, "barbs", [&](const json& x, K kk) {
+    r.object(x, kk, {"enabled", "offset"});
+    optional(x, kk, "enabled", [&](const json& y, K ky) { s.barbs = r.boolean(y, ky); });
+    optional(x, kk, "offset",
+             [&](const json& y, K ky) { s.skin_offset = r.real(y, ky, Range::within(0.0, 1.0)); });
+  });
+  optional(v, k, "interpenetration", [&](const json& x, K kk) {
+    r.object(x, kk, {"enabled", "gap", "iterations", "sheet_barbs", "max_lift", "max_barb_turn"});
+    optional(x, kk, "enabled",
+             [&](const json& y, K ky) { s.interpenetration = r.boolean(y, ky); });
+    optional(x, kk, "gap", [&](const json& y, K ky) {
+      s.interpenetration_gap = r.real(y, ky, Range::within(0.0, 1e15));
+    });
+    optional(x, kk, "iterations", [&](const json& y, K ky) {
+      s.interpenetration_iterations = r.int32(y, ky, 0, 1000);
+    });
+    optional(x, kk, "sheet_barbs", [&](const json& y, K ky) {
+      s.interpenetration_sheet_barbs = r.int32(y, ky, 2, kMaxSheetBarbs);
+    });
+    optional(x, kk, "max_lift", [&](const json& y, K ky) {
+      s.interpenetration_max_lift = r.real(y, ky, Range::within(0.0, 1e6));
+    });
+    optional(x, kk, "max_barb_turn", [&](const json& y, K ky) {
+      s.interpenetration_max_barb_turn = r.real(y, ky, Range::within(0.0, 180.0));
+    });
+  });
+  optional(v, k, "coherence", [&](const json& x, K kk) {
+    r.object(x, kk, {"enabled", "max_turn"});
+    optional(x, kk, "enabled", [&](const json& y, K ky) { s.coherence = r.boolean(y, ky); });
+    optional(x, kk, "max_turn",
+             [&](const json& y, K ky) { s.max_turn = r.real(y, ky, Range::within(0.0, 180.0)); });
+  });
+  optional(v, k, "slide", [&](const json& x, K kk) {
+    r.object(x, kk, {"enabled"});
+    optional(x, kk, "enabled", [&](const json& y, K ky) { s.slide = r.boolean(y, ky); });
+  });
+  optional(v, k, "dynamics", [&](const json& x, K kk) { read_dynamics(r, x, kk, s); });
+}
+
+/// The feather systems: at least one, each named once.
+void read_systems(Reader& r, const json& top, Groom& g) {
   auto it = top.find("systems");
   if (it == top.end()) r.fail("systems", "missing: the groom needs at least one feather system");
   r.array(*it, "systems");
@@ -890,6 +868,55 @@ Groom parse_groom(const std::string& text, const std::string& path, const std::s
         r.fail(child(key, "name"),
                "\"" + g.systems.back().name + "\" is also the name of " + item("systems", k));
   }
+}
+
+}  // namespace
+
+Groom read_groom(const std::string& path) {
+  std::string folder = fs::path(path).parent_path().string();
+  if (folder.empty()) folder = ".";
+  return parse_groom(read_text(path), path, folder);
+}
+
+Groom parse_groom(const std::string& text, const std::string& path, const std::string& folder) {
+  Groom g;
+  g.path = path;
+  g.folder = folder.empty() ? "." : folder;
+  const json doc = parse(path, text);
+  Reader r(path, g.folder);
+  if (!doc.is_object())
+    r.fail("", "expected a JSON object at the top level, got " + std::string(type_name(doc)));
+
+  // The version first: a newer groom may have keys this reader does not know.
+  optional(doc, "", "version", [&](const json& v, const std::string& k) {
+    const long long version = r.integer(v, k, Range::any());
+    if (version != 1) r.fail(k, "groom version " + v.dump() + " is not supported (only 1 is read)");
+  });
+  const json& top =
+      r.object(doc, "",
+               {"version", "cache", "rest_frame", "frames", "name", "header", "format",
+                "pixel_samples", "shading_rate", "display", "camera", "lights", "skin",
+                "feather_surface", "group_size", "feathers_per_procedural", "shutter",
+                "motion_samples", "solvers", "systems", "shading", "shadows", "bare", "renderer"});
+  read_cache(r, top, g);
+  read_frame_keys(r, top, g);
+  read_lights(r, top, g);
+  read_look(r, top, g);
+  optional(top, "", "solvers", [&](const json& v, K k) { read_solvers(r, v, k, g.solvers); });
+  optional(top, "", "motion_samples", [&](const json& v, K k) {
+    g.motion_samples = r.int32(v, k, 1, Limits::kMaxMotionSamples);
+  });
+
+  optional(top, "", "bare", [&](const json& v, K k) {
+    if (!v.is_string()) r.expected(k, "a string (an OpenEXR file)", v);
+    g.bare = r.map(v, k);
+  });
+  optional(top, "", "renderer", [&](const json& v, K k) {
+    if (!parse_renderer_family(r.string(v, k), g.renderer))
+      r.fail(k, "expected \"any\", \"prman\", \"3delight\" or \"aqsis\", got " + v.dump());
+  });
+
+  read_systems(r, top, g);
   return g;
 }
 
