@@ -551,30 +551,17 @@ void CurveBatch::clear(int samples, bool normals) {
   Cs.clear();
 }
 
-void expand(const FeatherSet& set, const Bounds& bound, float detail, Expansion& out,
-            const ExpandOptions& options) {
-  const int samples = set.samples();
-  const bool normals = set.ribbons;
-  out.rachis.clear(samples, false);
-  out.barbs.clear(samples, normals);
-  const int segments = options.barb_segments == 4 ? 4 : 1;
-  const std::size_t nv = std::size_t(3 * segments + 1);  // vertices per barb
-  const std::size_t nvar = std::size_t(segments + 1);    // varying values per barb
-  out.barbs.segments = segments;
-  out.barbs.varying_color = options.varying_color;
-  const std::size_t ncs = options.varying_color ? nvar : 1;  // colours per barb
-  const float ppu = pixels_per_unit(bound, detail);
+namespace {
 
-  // Plan: counts per feather and side, so that every array is sized once.
-  struct Plan {
-    int full[2];
-    LodChoice lod[2];
-  };
-  // Most payloads hold a feather or a few: their plans stay on the stack.
-  constexpr std::size_t kStackPlans = 16;
-  Plan stack_plans[kStackPlans];
-  std::vector<Plan> heap_plans(set.feathers.size() > kStackPlans ? set.feathers.size() : 0);
-  Plan* const plans = heap_plans.empty() ? stack_plans : heap_plans.data();
+/// Counts per feather and side, so that every array is sized once: the
+/// full barb count and the level of detail chosen.
+struct Plan {
+  int full[2];
+  LodChoice lod[2];
+};
+
+/// Each feather's plan at ppu pixels per unit; the barbs emitted in all.
+std::size_t plan_set(const FeatherSet& set, float ppu, Plan* plans) {
   std::size_t barbs = 0;
   for (std::size_t fi = 0; fi < set.feathers.size(); ++fi) {
     const Feather& f = set.feathers[fi];
@@ -593,7 +580,12 @@ void expand(const FeatherSet& set, const Bounds& bound, float detail, Expansion&
       barbs += std::size_t(emitted(full, plans[fi].lod[s]));
     }
   }
-  const std::size_t feathers = set.feathers.size();
+  return barbs;
+}
+
+/// Every array of the expansion sized for the feathers and barbs, once.
+void size_arrays(Expansion& out, std::size_t feathers, std::size_t barbs, std::size_t nv,
+                 std::size_t nvar, std::size_t ncs) {
   out.rachis.curves = int(feathers);
   out.barbs.curves = int(barbs);
   out.ranges.resize(feathers);
@@ -610,66 +602,103 @@ void expand(const FeatherSet& set, const Bounds& bound, float detail, Expansion&
   out.barbs.s.resize(barbs * nvar);
   out.barbs.t.resize(barbs * nvar);
   out.barbs.Cs.resize(barbs * ncs * 3);
+}
 
-  float* rw = out.rachis.width.data();
-  float* rs = out.rachis.s.data();
-  float* rt = out.rachis.t.data();
-  float* rc = out.rachis.Cs.data();
-  float* bw = out.barbs.width.data();
-  float* bs = out.barbs.s.data();
-  float* bt = out.barbs.t.data();
-  float* bc = out.barbs.Cs.data();
+/// Where the next feather's varying values go: the rachis's and the
+/// barbs' width, s, t and Cs.
+struct VaryingCursor {
+  float *rw, *rs, *rt, *rc, *bw, *bs, *bt, *bc;
+};
+
+/// One feather's varying values (the same at every motion sample): its
+/// rachis's, then each emitted barb's on each side.
+void put_varying(const Feather& f, const Plan& plan, int segments, std::size_t nvar,
+                 std::size_t ncs, VaryingCursor& v) {
+  float *rw = v.rw, *rs = v.rs, *rt = v.rt, *rc = v.rc;
+  float *bw = v.bw, *bs = v.bs, *bt = v.bt, *bc = v.bc;
   const float inv_segments = 1.0f / float(segments);
+  *rw++ = f.rachis_width_root;
+  *rw++ = f.rachis_width_tip;
+  *rs++ = 0.0f;
+  *rs++ = 0.0f;
+  *rt++ = 0.0f;
+  *rt++ = 1.0f;
+  rc = put3(rc, f.color);
+  const glm::vec3 color = f.color;
+  for (int s = 0; s < 2; ++s) {
+    const LodChoice& lod = plan.lod[s];
+    const float root = f.barb_width_root * lod.width_scale;
+    const float tip = f.barb_width_tip * lod.width_scale;
+    const int count = emitted(plan.full[s], lod);
+    const ControlParams& p = f.params[s];
+    const float t0 = p.t[0], t1 = p.t[p.count - 1];
+    const float inv = plan.full[s] > 1 ? 1.0f / float(plan.full[s] - 1) : 0.0f;
+    for (int m = 0; m < count; ++m) {
+      const int i = barb_index(m, lod.step, plan.full[s]);
+      const float fade = barb_fade(i, lod);
+      const float ti = barb_param(i, plan.full[s], t0, t1, inv);
+      const float wr = root * fade, wt = tip * fade;
+      if (segments == 1) {
+        bw[0] = wr;
+        bw[1] = wt;
+        bs[0] = 0.0f;
+        bs[1] = 1.0f;
+        bt[0] = ti;
+        bt[1] = ti;
+        bw += 2;
+        bs += 2;
+        bt += 2;
+      } else {
+        *bw++ = wr;
+        *bs++ = 0.0f;
+        for (int k = 1; k < segments; ++k) {
+          const float u = float(k) * inv_segments;
+          *bw++ = wr + (wt - wr) * u;
+          *bs++ = u;
+        }
+        *bw++ = wt;
+        *bs++ = 1.0f;
+        for (std::size_t k = 0; k < nvar; ++k) *bt++ = ti;
+      }
+      for (std::size_t k = 0; k < ncs; ++k) bc = put3(bc, color);
+    }
+  }
+  v = VaryingCursor{rw, rs, rt, rc, bw, bs, bt, bc};
+}
+
+}  // namespace
+
+void expand(const FeatherSet& set, const Bounds& bound, float detail, Expansion& out,
+            const ExpandOptions& options) {
+  const int samples = set.samples();
+  const bool normals = set.ribbons;
+  out.rachis.clear(samples, false);
+  out.barbs.clear(samples, normals);
+  const int segments = options.barb_segments == 4 ? 4 : 1;
+  const std::size_t nv = std::size_t(3 * segments + 1);  // vertices per barb
+  const std::size_t nvar = std::size_t(segments + 1);    // varying values per barb
+  out.barbs.segments = segments;
+  out.barbs.varying_color = options.varying_color;
+  const std::size_t ncs = options.varying_color ? nvar : 1;  // colours per barb
+  const float ppu = pixels_per_unit(bound, detail);
+
+  // Most payloads hold a feather or a few: their plans stay on the stack.
+  constexpr std::size_t kStackPlans = 16;
+  Plan stack_plans[kStackPlans];
+  std::vector<Plan> heap_plans(set.feathers.size() > kStackPlans ? set.feathers.size() : 0);
+  Plan* const plans = heap_plans.empty() ? stack_plans : heap_plans.data();
+  const std::size_t barbs = plan_set(set, ppu, plans);
+  const std::size_t feathers = set.feathers.size();
+  size_arrays(out, feathers, barbs, nv, nvar, ncs);
+
+  VaryingCursor cursor{out.rachis.width.data(), out.rachis.s.data(), out.rachis.t.data(),
+                       out.rachis.Cs.data(),    out.barbs.width.data(), out.barbs.s.data(),
+                       out.barbs.t.data(),      out.barbs.Cs.data()};
   std::size_t first = 0;  // first barb of the current feather
   for (std::size_t fi = 0; fi < feathers; ++fi) {
     const Feather& f = set.feathers[fi];
     const Plan& plan = plans[fi];
-    *rw++ = f.rachis_width_root;
-    *rw++ = f.rachis_width_tip;
-    *rs++ = 0.0f;
-    *rs++ = 0.0f;
-    *rt++ = 0.0f;
-    *rt++ = 1.0f;
-    rc = put3(rc, f.color);
-    const glm::vec3 color = f.color;
-    for (int s = 0; s < 2; ++s) {
-      const LodChoice& lod = plan.lod[s];
-      const float root = f.barb_width_root * lod.width_scale;
-      const float tip = f.barb_width_tip * lod.width_scale;
-      const int count = emitted(plan.full[s], lod);
-      const ControlParams& p = f.params[s];
-      const float t0 = p.t[0], t1 = p.t[p.count - 1];
-      const float inv = plan.full[s] > 1 ? 1.0f / float(plan.full[s] - 1) : 0.0f;
-      for (int m = 0; m < count; ++m) {
-        const int i = barb_index(m, lod.step, plan.full[s]);
-        const float fade = barb_fade(i, lod);
-        const float ti = barb_param(i, plan.full[s], t0, t1, inv);
-        const float wr = root * fade, wt = tip * fade;
-        if (segments == 1) {
-          bw[0] = wr;
-          bw[1] = wt;
-          bs[0] = 0.0f;
-          bs[1] = 1.0f;
-          bt[0] = ti;
-          bt[1] = ti;
-          bw += 2;
-          bs += 2;
-          bt += 2;
-        } else {
-          *bw++ = wr;
-          *bs++ = 0.0f;
-          for (int k = 1; k < segments; ++k) {
-            const float u = float(k) * inv_segments;
-            *bw++ = wr + (wt - wr) * u;
-            *bs++ = u;
-          }
-          *bw++ = wt;
-          *bs++ = 1.0f;
-          for (std::size_t k = 0; k < nvar; ++k) *bt++ = ti;
-        }
-        for (std::size_t k = 0; k < ncs; ++k) bc = put3(bc, color);
-      }
-    }
+    put_varying(f, plan, segments, nvar, ncs, cursor);
     const int step[2] = {plan.lod[kLeft].step, plan.lod[kRight].step};
     const std::size_t count[2] = {std::size_t(emitted(plan.full[kLeft], plan.lod[kLeft])),
                                   std::size_t(emitted(plan.full[kRight], plan.lod[kRight]))};
