@@ -444,12 +444,10 @@ void make_ri_global() {
 
 }  // namespace
 
-PYBIND11_MODULE(_core, m) {
-  make_ri_global();
-  m.doc() = "The C++ core of the feathers package (use the package, not this module).";
-  m.attr("__version__") = FEATHERS_VERSION_STRING;
-  m.attr("PAYLOAD_VERSION") = kPayloadVersion;
+namespace {
 
+/// The feather model: FeatherPose, Feather, FeatherSet.
+void bind_model(py::module_& m) {
   py::class_<FeatherPose>(m, "FeatherPose", "The geometry of a feather at one motion sample.")
       .def(py::init<>())
       .def_property(
@@ -550,7 +548,10 @@ PYBIND11_MODULE(_core, m) {
       .def("validate", [](const FeatherSet& s) { return validate(s); },
            "Why the set is not valid, or an empty string.")
       .def("__len__", [](const FeatherSet& s) { return s.feathers.size(); });
+}
 
+/// The payload codec, the expansion and the bound.
+void bind_payload(py::module_& m) {
   m.def(
       "decode",
       [](const py::object& payload) { return decode_or_raise(payload_text(payload)); },
@@ -570,7 +571,10 @@ PYBIND11_MODULE(_core, m) {
       "bound",
       [](const py::object& payload) { return bound_tuple(set_bound(decode_or_raise(payload_text(payload)))); },
       py::arg("payload"), "The RIB bound of a payload.");
+}
 
+/// The groom.
+void bind_groom(py::module_& m) {
   py::class_<Groom>(m, "Groom")
       .def_readonly("path", &Groom::path)
       .def_readonly("folder", &Groom::folder)
@@ -584,7 +588,10 @@ PYBIND11_MODULE(_core, m) {
       });
   m.def("load_groom", &load_groom, py::arg("path"));
   m.def("groom_from_json", &groom_from_json, py::arg("text"), py::arg("folder"), py::arg("name"));
+}
 
+/// The generator's options, the generator and a range of frames.
+void bind_frames(py::module_& m) {
   py::class_<RibgenOptions>(m, "RibgenOptions")
       .def(py::init<>())
       .def_readwrite("out_dir", &RibgenOptions::out_dir)
@@ -653,7 +660,20 @@ PYBIND11_MODULE(_core, m) {
            py::keep_alive<1, 2>())
       .def("next", &FrameRun::next)
       .def("__len__", &FrameRun::size);
+}
 
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  make_ri_global();
+  m.doc() = "The C++ core of the feathers package (use the package, not this module).";
+  m.attr("__version__") = FEATHERS_VERSION_STRING;
+  m.attr("PAYLOAD_VERSION") = kPayloadVersion;
+
+  bind_model(m);
+  bind_payload(m);
+  bind_groom(m);
+  bind_frames(m);
   m.def("read_rib", &read_rib_requests, py::arg("path"));
   m.def("bake", &bake_file, py::arg("rib"), py::arg("out"), py::arg("detail"),
         py::arg("procedural_path"), py::arg("archive_path"));
