@@ -871,9 +871,9 @@ struct Spacings {
   double contour = 0.357, down = 0.9, tail = 0.12, flight = 0.22;
 };
 
-nlohmann::ordered_json groom(const Spacings& sp) {
+/// The groom's scene: cache, frames, image, camera, lights, skin, shading.
+void scene_keys(nlohmann::ordered_json& g) {
   using json = nlohmann::ordered_json;
-  json g;
   g["version"] = 1;
   g["name"] = "bird";
   g["cache"] = {{"rest", "bird/bird.obj"}, {"pc2", "bird/bird.pc2"}};
@@ -905,7 +905,11 @@ nlohmann::ordered_json groom(const Spacings& sp) {
   g["feather_surface"] = "feather";
 
   g["bare"] = "maps/bare.exr";
+}
 
+/// The five feather systems of three kinds.
+nlohmann::ordered_json systems(const Spacings& sp) {
+  using json = nlohmann::ordered_json;
   using Row = std::vector<double>;
   auto vane = [](Row t, Row length, Row angle, Row curl, Row lift, Row side_scale) {
     json v;
@@ -977,8 +981,13 @@ nlohmann::ordered_json groom(const Spacings& sp) {
   json tail = flight("tail", 4, map("maps/density.exr", "b"), {1, 1});
   tail["spacing"] = sp.tail;
   tail["layer"] = 0.5;
-  g["systems"] = {contour, down, tail, flight("wing_z+", 2, map("maps/flight.exr", "r"), {1, 0.45}),
-                  flight("wing_z-", 5, map("maps/flight.exr", "g"), {0.45, 1})};
+  return {contour, down, tail, flight("wing_z+", 2, map("maps/flight.exr", "r"), {1, 0.45}),
+          flight("wing_z-", 5, map("maps/flight.exr", "g"), {0.45, 1})};
+}
+
+/// Every solver on.
+nlohmann::ordered_json solvers() {
+  using json = nlohmann::ordered_json;
   // Every solver on. The neck twists as the head turns: its feathers follow
   // the skin around them rather than the UV frame under their roots. The
   // wing's shoulder creases as it flicks up 80 degrees at frame 31: the
@@ -989,11 +998,18 @@ nlohmann::ordered_json groom(const Spacings& sp) {
   dynamics["enabled"] = true;
   dynamics["gravity"] = {0, -9.8, 0};
   dynamics["wind"] = {{"direction", {-1, 0, 0.3}}, {"strength", 2}, {"turbulence", 0.5}};
-  g["solvers"] = {{"coherence", {{"max_turn", 10}}},
-                  {"slide", {{"enabled", true}}},
-                  {"interpenetration",
-                   {{"enabled", true}, {"iterations", 12}, {"max_lift", 0.3}, {"max_barb_turn", 30}}},
-                  {"dynamics", dynamics}};
+  return {{"coherence", {{"max_turn", 10}}},
+          {"slide", {{"enabled", true}}},
+          {"interpenetration",
+           {{"enabled", true}, {"iterations", 12}, {"max_lift", 0.3}, {"max_barb_turn", 30}}},
+          {"dynamics", dynamics}};
+}
+
+nlohmann::ordered_json groom(const Spacings& sp) {
+  nlohmann::ordered_json g;
+  scene_keys(g);
+  g["systems"] = systems(sp);
+  g["solvers"] = solvers();
   return g;
 }
 
