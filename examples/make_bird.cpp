@@ -985,7 +985,7 @@ nlohmann::ordered_json systems(const Spacings& sp) {
           flight("wing_z-", 5, map("maps/flight.exr", "g"), {0.45, 1})};
 }
 
-/// Every solver on.
+/// The solvers' settings.
 nlohmann::ordered_json solvers() {
   using json = nlohmann::ordered_json;
   // Every solver on. The neck twists as the head turns: its feathers follow
