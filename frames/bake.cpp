@@ -1,10 +1,9 @@
 #include "feathers/frames/bake.h"
 
-#include "feathers/io/output_file.h"
-
 #include "feathers/core/rib_writer.h"
 #include "feathers/io/procedural2_request.h"
 #include "feathers/io/rib_reader.h"
+#include "feathers/io/rib_walker.h"
 #include "feathers/ri/procedural_host.h"
 #include "feathers/ri/ri_stub.h"
 
@@ -21,34 +20,29 @@ FEATHERS_NAMESPACE_BEGIN
 namespace {
 
 
-class Baker {
+class Baker : public RibWalker::Client {
  public:
   Baker(const BakeOptions& options, std::string& out, BakeStats& stats)
       : options_(options), out_(out), rib_(out, options.format), stats_(stats),
-        procedural_path_(options.procedural_path), archive_path_(options.archive_path) {}
+        walker_(*this, walker_options(options)) {}
 
-  bool bake(const std::string& path, int depth, std::string& error) {
-    std::string text;
-    if (!read_file(path, text)) {
-      error = path + ": cannot read";
-      return false;
-    }
-    RibReader reader(text, path);
-    std::string inner_error;
-    const bool ok = reader.read(
-        [&](const RibRequest& r) { return request(r, path, depth, inner_error); },
-        [&](const RibComment& c) { comment(c, depth); });
-    if (!ok) {
-      error = inner_error.empty() ? reader.error() : inner_error;
-      return false;
-    }
-    return true;
+  bool bake(const std::string& path, std::string& error) {
+    const bool ok = walker_.walk(path, error);
+    stats_.requests = walker_.requests();
+    return ok;
   }
 
  private:
-  void comment(const RibComment& c, int depth) {
+  static RibWalker::Options walker_options(const BakeOptions& options) {
+    RibWalker::Options o;
+    o.searchpaths = {{"procedural", options.procedural_path}, {"archive", options.archive_path}};
+    o.max_depth = options.max_archive_depth;
+    return o;
+  }
+
+  void on_comment(const RibComment& c, const RibPlace& at) override {
     // The structural header of an inlined archive would be out of place.
-    if (depth > 0 && c.text.rfind("#", 0) == 0) return;
+    if (at.depth > 0 && c.text.rfind("#", 0) == 0) return;
     rib_.finish();
     if (rib_.format() == RibFormat::kAscii) out_.append(std::size_t(rib_.depth()) * 2, ' ');
     out_ += "#";
@@ -86,85 +80,50 @@ class Baker {
     stats_.warnings.push_back(file + ":" + std::to_string(line) + ": " + what);
   }
 
-  bool request(const RibRequest& r, const std::string& file, int depth, std::string& error) {
-    ++stats_.requests;
-    if (r.name == "Option" && r.args.size() >= 3 && r.args[0].kind == RibValue::Kind::kString &&
-        r.args[0].text == "searchpath") {
-      for (std::size_t i = 1; i + 1 < r.args.size(); i += 2) {
-        const RibValue& key = r.args[i];
-        const RibValue& val = r.args[i + 1];
-        const std::string* value = val.kind == RibValue::Kind::kString ? &val.text
-                                   : (val.kind == RibValue::Kind::kStringArray && !val.strings.empty())
-                                       ? &val.strings[0]
-                                       : nullptr;
-        if (key.kind != RibValue::Kind::kString || !value) continue;
-        if (key.text == "procedural" || key.text == "string procedural")
-          procedural_path_ = expand_searchpath(*value, options_.procedural_path, procedural_path_);
-        if (key.text == "archive" || key.text == "string archive")
-          archive_path_ = expand_searchpath(*value, options_.archive_path, archive_path_);
-      }
-    }
+  bool on_request(const RibRequest& r, const RibPlace& at, std::string&) override {
     if (r.name == "Procedural" && r.args.size() == 3 &&
         r.args[0].kind == RibValue::Kind::kString && r.args[0].text == "DynamicLoad" &&
         r.args[1].kind == RibValue::Kind::kStringArray && r.args[1].strings.size() >= 2 &&
         r.args[2].kind == RibValue::Kind::kNumberArray && r.args[2].numbers.size() == 6)
-      return expand_procedural(r, file);
-    if (r.name == "Procedural2") return expand_procedural2(r, file);
-    if (options_.inline_archives && r.name == "ReadArchive" && !r.args.empty() &&
-        r.args[0].kind == RibValue::Kind::kString)
-      return inline_archive(r, r.args[0].text, nullptr, file, depth, error);
-    // Procedural "DelayedReadArchive" ["file"] [bound] (RISpec 3.2, 5.7).
-    if (options_.inline_archives && r.name == "Procedural" && r.args.size() == 3 &&
-        r.args[0].kind == RibValue::Kind::kString && r.args[0].text == "DelayedReadArchive" &&
-        r.args[1].kind == RibValue::Kind::kStringArray && !r.args[1].strings.empty() &&
-        r.args[2].kind == RibValue::Kind::kNumberArray && r.args[2].numbers.size() == 6)
-      return inline_archive(r, r.args[1].strings[0], &r.args[2].numbers, file, depth, error);
+      return expand_procedural(r, at.file);
+    if (r.name == "Procedural2") return expand_procedural2(r, at.file);
     copy(r);
     return true;
   }
 
-  std::string find_archive(const std::string& name, const std::string& including) const {
-    return feathers::find_archive(name, archive_path_, including);
+  // ReadArchive and DelayedReadArchive are inlined, unless asked not to; a
+  // DelayedReadArchive inside an attribute block, what it holds checked
+  // against its bound.
+  Archive on_archive(const RibArchive&, const RibRequest&, const RibPlace&) override {
+    return options_.inline_archives ? Archive::kFollow : Archive::kAsRequest;
   }
 
-  /// Inlines a ReadArchive, or a DelayedReadArchive (bound given) inside an
-  /// attribute block, checking what it holds against its bound.
-  bool inline_archive(const RibRequest& r, const std::string& name,
-                      const std::vector<double>* bound, const std::string& file, int depth,
-                      std::string& error) {
-    const std::string what = bound ? "DelayedReadArchive" : "ReadArchive";
-    const std::string path = find_archive(name, file);
-    if (path.empty()) {
-      warn(file, r.line, what + " \"" + name + "\": archive not found, request copied as is");
-      copy(r);
-      return true;
-    }
-    if (depth + 1 > options_.max_archive_depth) {
-      error = file + ":" + std::to_string(r.line) + ": archives nested deeper than " +
-              std::to_string(options_.max_archive_depth) + " (does \"" + name +
-              "\" include itself?)";
-      return false;
-    }
+  void on_archive_missing(const RibArchive& a, const RibRequest& r, const RibPlace& at) override {
+    warn(at.file, r.line,
+         std::string(a.request_name()) + " \"" + a.name +
+             "\": archive not found, request copied as is");
+    copy(r);
+  }
+
+  void on_archive_begin(const RibArchive& a, const RibRequest&, const RibPlace&) override {
     ++stats_.archives_inlined;
-    if (bound) {
-      std::array<float, 6> b;
-      for (int i = 0; i < 6; ++i) b[std::size_t(i)] = float((*bound)[std::size_t(i)]);
-      enclosing_.push_back(b);
-    }
-    rib_.comment(what + " \"" + name + "\"");
-    if (bound) rib_.request("AttributeBegin");
-    const bool ok = bake(path, depth + 1, error);
-    if (bound) enclosing_.pop_back();
-    if (!ok) return false;
-    if (bound) rib_.request("AttributeEnd");
-    return true;
+    if (a.delayed) enclosing_.push_back(a.bound);
+    rib_.comment(std::string(a.request_name()) + " \"" + a.name + "\"");
+    if (a.delayed) rib_.request("AttributeBegin");
+  }
+
+  void on_archive_end(const RibArchive& a, const RibRequest&, const RibPlace&) override {
+    if (!a.delayed) return;
+    enclosing_.pop_back();
+    rib_.request("AttributeEnd");
   }
 
   ri::ProceduralDso* load(const std::string& name, const std::string& file, int line) {
-    const std::string path = ri::find_procedural(name, procedural_path_);
+    const std::string& searchpath = walker_.searchpath("procedural");
+    const std::string path = ri::find_procedural(name, searchpath);
     if (path.empty()) {
       warn(file, line, "procedural \"" + name + "\" not found on the search path \"" +
-                           procedural_path_ + "\", request copied as is");
+                           searchpath + "\", request copied as is");
       return nullptr;
     }
     auto it = dsos_.find(path);
@@ -301,8 +260,7 @@ class Baker {
   std::string& out_;
   RibWriter rib_;
   BakeStats& stats_;
-  std::string procedural_path_;
-  std::string archive_path_;
+  RibWalker walker_;
   std::map<std::string, std::unique_ptr<ri::ProceduralDso>> dsos_;
   std::vector<std::array<float, 6>> enclosing_;  ///< bounds of the archives being inlined
 };
@@ -312,7 +270,7 @@ class Baker {
 bool bake_rib(const std::string& input_path, const BakeOptions& options, std::string& out,
               BakeStats& stats, std::string& error) {
   Baker baker(options, out, stats);
-  return baker.bake(input_path, 0, error);
+  return baker.bake(input_path, error);
 }
 
 FEATHERS_NAMESPACE_END

@@ -6,6 +6,7 @@
 #include "feathers/io/output_file.h"
 #include "feathers/io/procedural2_request.h"
 #include "feathers/io/rib_reader.h"
+#include "feathers/io/rib_walker.h"
 #include "feathers/io/texture_map.h"
 #include "feathers/ri/procedural_host.h"
 #include "feathers/ri/ri_stub.h"
@@ -183,11 +184,6 @@ bool is_file(const std::string& path) {
   return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
 }
 
-std::string_view bare_name(std::string_view token) {
-  const std::size_t space = token.find_last_of(' ');
-  return space == std::string_view::npos ? token : token.substr(space + 1);
-}
-
 /// The numbers of a parameter value (a number or an array of them).
 std::vector<float> numbers_of(const RibValue& v) {
   if (v.kind == RibValue::Kind::kNumber) return {float(v.number)};
@@ -210,15 +206,13 @@ const std::set<std::string, std::less<>>& ignored_requests() {
   return s;
 }
 
-class Scene {
+class Scene : public RibWalker::Client {
  public:
   Scene(const PreviewOptions& options, PreviewStats& stats)
-      : options_(options),
-        stats_(stats),
-        procedural_path_(options.procedural_path),
-        archive_path_(options.archive_path) {}
+      : options_(options), stats_(stats), walker_(*this, walker_options(options)) {}
 
-  bool read(const std::string& path, int depth, std::string& error);
+  /// Reads the RIB file at path, and the archives it reads, into the scene.
+  bool read(const std::string& path, std::string& error);
   const Camera& camera() const { return camera_; }
   DrawList& draw() { return draw_; }
   int pixel_samples() const { return pixel_samples_; }
@@ -229,7 +223,24 @@ class Scene {
               const glm::mat4& ctm, const std::string& where);
 
  private:
-  bool request(const RibRequest& r, const std::string& file, int depth, std::string& error);
+  static RibWalker::Options walker_options(const PreviewOptions& options) {
+    RibWalker::Options o;
+    o.searchpaths = {{"procedural", options.procedural_path},
+                     {"archive", options.archive_path},
+                     {"texture", ""}};
+    o.max_depth = 64;
+    return o;
+  }
+  bool on_request(const RibRequest& r, const RibPlace& at, std::string& error) override;
+  Archive on_archive(const RibArchive& a, const RibRequest& r, const RibPlace& at) override;
+  void on_archive_missing(const RibArchive& a, const RibRequest& r, const RibPlace& at) override;
+  void on_archive_begin(const RibArchive& a, const RibRequest& r, const RibPlace& at) override;
+  void on_archive_end(const RibArchive& a, const RibRequest& r, const RibPlace& at) override;
+  /// Inside a motion block only the first request counts: whether r is one
+  /// after it, and so skipped.
+  bool skipped_in_motion(const RibRequest& r) {
+    return motion_ >= 0 && r.name != "MotionEnd" && motion_++ > 0;
+  }
   void warn(const std::string& where, const std::string& what) {
     stats_.warnings.push_back(where + ": " + what);
   }
@@ -251,9 +262,6 @@ class Scene {
                 const std::vector<Var>& vars, std::size_t npoints);
   void sphere(float radius, float zmin, float zmax, float thetamax);
   void shade_lights(glm::vec3 P, std::vector<shading::Light>& out) const;
-  std::string find_archive(const std::string& name, const std::string& including) const;
-  bool archive(const std::string& name, const float* bound, const std::string& file, int line,
-               int depth, std::string& error);
   const Texture* texture(const std::string& name, const std::string& where);
   void procedural(const std::string& dso, const std::string& args, const float bound[6],
                   const std::string& where);
@@ -263,7 +271,8 @@ class Scene {
 
   const PreviewOptions& options_;
   PreviewStats& stats_;
-  std::string procedural_path_, archive_path_;
+  RibWalker walker_;
+  std::vector<std::size_t> archive_levels_;  ///< attrs_ size at each DelayedReadArchive read
   Camera camera_;
   int pixel_samples_ = 0;
   bool world_ = false;
@@ -278,7 +287,6 @@ class Scene {
   int motion_ = -1;  ///< inside MotionBegin: requests seen; only the first is taken
   std::map<std::string, std::unique_ptr<ri::ProceduralDso>> dsos_;
   std::map<std::string, std::unique_ptr<Texture>> textures_;  ///< null: could not be read
-  std::string texture_path_;
   DrawList draw_;
 };
 
@@ -324,16 +332,9 @@ class Capture : public ri::Target {
   int motion_ = -1;
 };
 
-bool Scene::read(const std::string& path, int depth, std::string& error) {
-  std::string text;
-  if (!read_file(path, text)) {
-    error = path + ": cannot read";
-    return false;
-  }
-  RibReader reader(text, path);
-  std::string inner;
-  const bool ok = reader.read([&](const RibRequest& r) { return request(r, path, depth, inner); });
-  if (!ok) error = inner.empty() ? reader.error() : inner;
+bool Scene::read(const std::string& path, std::string& error) {
+  const bool ok = walker_.walk(path, error);
+  stats_.requests = walker_.requests();
   return ok;
 }
 
@@ -383,7 +384,7 @@ void Scene::surface(const RibRequest& r) {
     if (r.args[i].kind != RibValue::Kind::kString) continue;
     const RibValue& val = r.args[i + 1];
     if (a.surface == shading::kFeatherShader &&
-        bare_name(r.args[i].text) == shading::kTextureParam) {
+        bare_token_name(r.args[i].text) == shading::kTextureParam) {
       a.texturename = val.kind == RibValue::Kind::kString ? val.text
                       : val.kind == RibValue::Kind::kStringArray && !val.strings.empty()
                           ? val.strings[0]
@@ -394,7 +395,7 @@ void Scene::surface(const RibRequest& r) {
     if (x.empty()) continue;
     if (a.surface == shading::kFeatherShader)
       shading::set_param(a.feather, r.args[i].text, x.data(), x.size());
-    const std::string_view name = bare_name(r.args[i].text);
+    const std::string_view name = bare_token_name(r.args[i].text);
     if (name == "Ka") a.skin.Ka = x[0];
     if (name == "Kd") a.skin.Kd = x[0];
   }
@@ -421,7 +422,7 @@ void Scene::light(const RibRequest& r, std::size_t first, const std::string& whe
   float cone = glm::radians(30.0f), delta = glm::radians(5.0f);
   for (std::size_t i = first; i + 1 < r.args.size(); i += 2) {
     if (r.args[i].kind != RibValue::Kind::kString) continue;
-    const std::string_view p = bare_name(r.args[i].text);
+    const std::string_view p = bare_token_name(r.args[i].text);
     const std::vector<float> x = numbers_of(r.args[i + 1]);
     if (x.empty()) continue;
     if (p == "intensity")
@@ -771,41 +772,36 @@ void Scene::sphere(float radius, float zmin, float zmax, float thetamax) {
   polygons(nverts, verts, vars, pts.size() / 3);
 }
 
-std::string Scene::find_archive(const std::string& name, const std::string& including) const {
-  return feathers::find_archive(name, archive_path_, including);
+RibWalker::Client::Archive Scene::on_archive(const RibArchive& a, const RibRequest& r,
+                                             const RibPlace&) {
+  if (skipped_in_motion(r)) return Archive::kSkip;
+  if (a.delayed && !camera_.visible(attr().ctm, a.bound.data())) {
+    ++stats_.archives_culled;
+    return Archive::kSkip;
+  }
+  return Archive::kFollow;
 }
 
-bool Scene::archive(const std::string& name, const float* bound, const std::string& file, int line,
-                    int depth, std::string& error) {
-  const std::string where = file + ":" + std::to_string(line);
-  if (bound && !camera_.visible(attr().ctm, bound)) {
-    ++stats_.archives_culled;
-    return true;
-  }
-  const std::string path = find_archive(name, file);
-  if (path.empty()) {
-    warn(where, "archive \"" + name + "\" not found, skipped");
-    return true;
-  }
-  if (depth >= 64) {
-    error = where + ": archives nested deeper than 64 (does \"" + name + "\" include itself?)";
-    return false;
-  }
+void Scene::on_archive_missing(const RibArchive& a, const RibRequest& r, const RibPlace& at) {
+  warn(at.where(r.line), "archive \"" + a.name + "\" not found, skipped");
+}
+
+void Scene::on_archive_begin(const RibArchive& a, const RibRequest&, const RibPlace&) {
   ++stats_.archives_opened;
-  stats_.opened.push_back(path);
+  stats_.opened.push_back(a.path);
   // A DelayedReadArchive is read inside an attribute block of its own.
-  const std::size_t level = attrs_.size();
-  if (bound) {
-    attrs_.push_back(attr());
-    transform_marks_.push_back(int(transforms_.size()));
-  }
-  const bool ok = read(path, depth + 1, error);
-  if (bound && ok) {
-    attrs_.resize(level);
-    transforms_.resize(std::size_t(transform_marks_.back()));
-    transform_marks_.pop_back();
-  }
-  return ok;
+  if (!a.delayed) return;
+  archive_levels_.push_back(attrs_.size());
+  attrs_.push_back(attr());
+  transform_marks_.push_back(int(transforms_.size()));
+}
+
+void Scene::on_archive_end(const RibArchive& a, const RibRequest&, const RibPlace&) {
+  if (!a.delayed) return;
+  attrs_.resize(archive_levels_.back());
+  archive_levels_.pop_back();
+  transforms_.resize(std::size_t(transform_marks_.back()));
+  transform_marks_.pop_back();
 }
 
 const Texture* Scene::texture(const std::string& name, const std::string& where) {
@@ -823,10 +819,11 @@ const Texture* Scene::texture(const std::string& name, const std::string& where)
     std::vector<std::string> paths{n};
     if (!n.empty() && n[0] != '/') {
       std::size_t start = 0;
-      while (start < texture_path_.size()) {
-        std::size_t end = texture_path_.find(':', start);
-        if (end == std::string::npos) end = texture_path_.size();
-        if (end > start) paths.push_back(texture_path_.substr(start, end - start) + "/" + n);
+      const std::string& texture_path = walker_.searchpath("texture");
+      while (start < texture_path.size()) {
+        std::size_t end = texture_path.find(':', start);
+        if (end == std::string::npos) end = texture_path.size();
+        if (end > start) paths.push_back(texture_path.substr(start, end - start) + "/" + n);
         start = end + 1;
       }
     }
@@ -842,10 +839,11 @@ const Texture* Scene::texture(const std::string& name, const std::string& where)
 }
 
 const ri::ProceduralDso* Scene::load(const std::string& name, const std::string& where) {
-  const std::string path = ri::find_procedural(name, procedural_path_);
+  const std::string& searchpath = walker_.searchpath("procedural");
+  const std::string path = ri::find_procedural(name, searchpath);
   if (path.empty()) {
-    unknown(where, "procedural \"" + name + "\" not found on the search path \"" +
-                       procedural_path_ + "\", nothing drawn for it");
+    unknown(where, "procedural \"" + name + "\" not found on the search path \"" + searchpath +
+                       "\", nothing drawn for it");
     return nullptr;
   }
   auto it = dsos_.find(path);
@@ -940,9 +938,8 @@ void Scene::procedural2(const RibRequest& r, const std::string& where) {
   for (const std::string& e : capture.errors()) warn(where, "\"" + p.dsoname + "\": " + e);
 }
 
-bool Scene::request(const RibRequest& r, const std::string& file, int depth, std::string& error) {
-  ++stats_.requests;
-  const std::string where = file + ":" + std::to_string(r.line);
+bool Scene::on_request(const RibRequest& r, const RibPlace& place, std::string&) {
+  const std::string where = place.where(r.line);
   const auto& a = r.args;
   auto num = [&](std::size_t i, float def = 0.0f) {
     return i < a.size() && a[i].kind == RibValue::Kind::kNumber ? float(a[i].number) : def;
@@ -954,28 +951,14 @@ bool Scene::request(const RibRequest& r, const std::string& file, int depth, std
     return i < a.size() ? numbers_of(a[i]) : std::vector<float>();
   };
   const std::string& n = r.name;
-  // Inside a motion block only the first request counts.
-  if (motion_ >= 0 && n != "MotionEnd" && motion_++ > 0) return true;
+  if (skipped_in_motion(r)) return true;
 
   if (n == "MotionBegin")
     motion_ = 0;
   else if (n == "MotionEnd")
     motion_ = -1;
   else if (n == "Option") {
-    if (str(0) == "searchpath")
-      for (std::size_t i = 1; i + 1 < a.size(); i += 2) {
-        const std::string key(bare_name(str(i)));
-        const RibValue& v = a[i + 1];
-        const std::string value = v.kind == RibValue::Kind::kString ? v.text
-                                  : v.kind == RibValue::Kind::kStringArray && !v.strings.empty()
-                                      ? v.strings[0]
-                                      : std::string();
-        if (key == "procedural")
-          procedural_path_ = expand_searchpath(value, options_.procedural_path, procedural_path_);
-        if (key == "archive")
-          archive_path_ = expand_searchpath(value, options_.archive_path, archive_path_);
-        if (key == "texture") texture_path_ = expand_searchpath(value, "", texture_path_);
-      }
+    // Option "searchpath" is the walker's; the others change nothing drawn.
   } else if (n == "Format") {
     camera_.width = std::max(1, int(num(0, 640)));
     camera_.height = std::max(1, int(num(1, 480)));
@@ -996,7 +979,7 @@ bool Scene::request(const RibRequest& r, const std::string& file, int depth, std
     if (kind != "perspective" && kind != "orthographic")
       unknown(where, "Projection \"" + kind + "\" is not supported; orthographic used");
     for (std::size_t i = 1; i + 1 < a.size(); i += 2)
-      if (bare_name(str(i)) == "fov" && !arr(i + 1).empty()) camera_.fov = arr(i + 1)[0];
+      if (bare_token_name(str(i)) == "fov" && !arr(i + 1).empty()) camera_.fov = arr(i + 1)[0];
   } else if (n == "Clipping") {
     camera_.near = std::max(1e-6f, num(0, 1e-4f));
     camera_.far = num(1, 1e30f);
@@ -1070,7 +1053,8 @@ bool Scene::request(const RibRequest& r, const std::string& file, int depth, std
     for (std::size_t i = 0; i < lights_.size(); ++i)
       if (lights_[i].handle == h) list[i] = num(1, 1.0f) != 0.0f;
   } else if (n == "ReadArchive") {
-    return archive(str(0), nullptr, file, r.line, depth, error);
+    // The walker follows those that name a file.
+    warn(where, "archive \"\" not found, skipped");
   } else if (n == "Procedural2") {
     procedural2(r, where);
   } else if (n == "Procedural") {
@@ -1081,8 +1065,11 @@ bool Scene::request(const RibRequest& r, const std::string& file, int depth, std
       return true;
     }
     const auto& s = a[1].strings;
-    if (kind == "DelayedReadArchive" && !s.empty())
-      return archive(s[0], b.data(), file, r.line, depth, error);
+    if (kind == "DelayedReadArchive") {
+      // The walker follows those with a file and a bound, and nothing else.
+      warn(where, "Procedural: expected a name, [strings] and a bound of 6 numbers, skipped");
+      return true;
+    }
     if (kind == "DynamicLoad" && s.size() >= 2)
       procedural(s[0], s[1], b.data(), where);
     else
@@ -1167,7 +1154,7 @@ bool render_preview(const std::string& path, const PreviewOptions& options, Imag
                     PreviewStats& stats, std::string& error) {
   stats = PreviewStats{};
   Scene scene(options, stats);
-  if (!scene.read(path, 0, error)) return false;
+  if (!scene.read(path, error)) return false;
   RasterOptions ro;
   ro.width = scene.camera().width;
   ro.height = scene.camera().height;
