@@ -6,25 +6,21 @@
 #include <ImfHeader.h>
 #include <ImfInputFile.h>
 #include <ImfPartType.h>
-#include <ImfRgbaFile.h>
 #include <ImfStdIO.h>
 #include <ImfTileDescription.h>
 #include <ImfVersion.h>
-#include <fcntl.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
 #include <utility>
 
 #include "feathers/core/input_limits.h"
+#include "feathers/io/exr.h"
 
 namespace feathers {
 FEATHERS_NAMESPACE_BEGIN
@@ -287,14 +283,6 @@ void check_header(const std::string& path) {
   }
 }
 
-/// Fsyncs a file that has just been written.
-bool flush_to_disk(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return false;
-  const bool ok = ::fsync(fd) == 0;
-  return ::close(fd) == 0 && ok;
-}
-
 }  // namespace
 
 TextureMap::TextureMap(int width, int height, std::vector<glm::vec4> texels, std::string name)
@@ -424,30 +412,11 @@ glm::vec4 TextureMap::sample(const glm::vec2& uv) const {
 }
 
 void TextureMap::save(const std::string& path) const {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  try {
-    std::vector<Imf::Rgba> pixels(texels_.size());
-    for (std::size_t i = 0; i < texels_.size(); ++i)
-      pixels[i] = Imf::Rgba(texels_[i].r, texels_[i].g, texels_[i].b, texels_[i].a);
-    {
-      Imf::RgbaOutputFile out(tmp.c_str(), Imf::Header(width_, height_), Imf::WRITE_RGBA);
-      out.setFrameBuffer(pixels.data(), 1, std::size_t(width_));
-      out.writePixels(height_);
-    }
-  } catch (const std::exception& e) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": cannot write OpenEXR image: " + e.what());
-  }
-  if (!flush_to_disk(tmp)) {
-    const std::string why = std::strerror(errno);
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": cannot flush " + tmp + " to disk: " + why);
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": cannot rename " + tmp + " into place: " + why);
-  }
+  std::vector<float> rgba;
+  rgba.reserve(texels_.size() * 4);
+  for (const glm::vec4& t : texels_) rgba.insert(rgba.end(), {t.r, t.g, t.b, t.a});
+  std::string error;
+  if (!write_rgba_exr(path, rgba.data(), width_, height_, error)) throw std::runtime_error(error);
 }
 
 FEATHERS_NAMESPACE_END

@@ -13,13 +13,12 @@ set_target_properties(feathers_pattern PROPERTIES
   OUTPUT_NAME feathers_pattern)
 
 # feathers_pattern_tools: parameter files (JSON), presets and the
-# feather-space image (OpenEXR), written through feathers_io's safe output;
+# feather-space image (OpenEXR), written through feathers_io's EXR writer;
 # for the frames (ribgen) and feather-pattern. It sits above feathers_io,
 # where feathers_pattern sits below the DSO.
 add_library(feathers_pattern_tools STATIC tools.cpp)
 add_library(feathers::pattern_tools ALIAS feathers_pattern_tools)
 target_link_libraries(feathers_pattern_tools PUBLIC feathers_pattern
-                      PRIVATE feathers_io feathers_warnings OpenEXR::OpenEXR
-                              nlohmann_json::nlohmann_json)
+                      PRIVATE feathers_io feathers_warnings nlohmann_json::nlohmann_json)
 set_target_properties(feathers_pattern_tools PROPERTIES EXPORT_NAME pattern_tools)
 

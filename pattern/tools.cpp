@@ -1,11 +1,9 @@
 #include "feathers/pattern/tools.h"
 
+#include "feathers/io/exr.h"
 #include "feathers/io/output_file.h"
 
-#include <ImfHeader.h>
-#include <ImfRgbaFile.h>
 #include <nlohmann/json.hpp>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -442,27 +440,15 @@ std::vector<float> render_pattern_rest_image(const Pattern& p, int width, int he
 
 bool write_pattern_exr(const std::string& path, const std::vector<float>& rgba, int width,
                        int height, std::string* error) {
-  const std::string tmp = path + ".tmp." + std::to_string(long(::getpid()));
-  try {
-    std::vector<Imf::Rgba> px(std::size_t(width) * std::size_t(height));
-    for (std::size_t i = 0; i < px.size(); ++i)
-      px[i] = Imf::Rgba(rgba[4 * i], rgba[4 * i + 1], rgba[4 * i + 2], rgba[4 * i + 3]);
-    {
-      Imf::RgbaOutputFile out(tmp.c_str(), Imf::Header(width, height), Imf::WRITE_RGBA);
-      out.setFrameBuffer(px.data(), 1, std::size_t(width));
-      out.writePixels(height);
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-      std::remove(tmp.c_str());
-      if (error) *error = path + ": cannot rename the finished image into place";
-      return false;
-    }
-    return true;
-  } catch (const std::exception& e) {
-    std::remove(tmp.c_str());
-    if (error) *error = path + ": cannot write the image: " + e.what();
-    return false;
-  }
+  std::string e;
+  bool ok = false;
+  if (width > 0 && height > 0 && rgba.size() < 4 * std::size_t(width) * std::size_t(height))
+    e = path + ": " + std::to_string(rgba.size()) + " floats for a " + std::to_string(width) +
+        " x " + std::to_string(height) + " RGBA image";
+  else
+    ok = write_rgba_exr(path, rgba.data(), width, height, e);
+  if (!ok && error) *error = e;
+  return ok;
 }
 
 bool write_pattern_file(const std::string& path, const Pattern& p, std::string* error) {

@@ -24,6 +24,7 @@ foreach(src ${FEATHERS_TEST_SOURCES})
 endforeach()
 target_link_libraries(test_placement PRIVATE feathers_frames)
 target_link_libraries(test_texture_map PRIVATE feathers_frames OpenEXR::OpenEXR)
+target_link_libraries(test_exr PRIVATE OpenEXR::OpenEXR)
 target_link_libraries(test_groom PRIVATE feathers_frames nlohmann_json::nlohmann_json)
 
 # Includes and links go one way down the layers (docs/architecture.md).
