@@ -192,6 +192,33 @@ std::vector<float> numbers_of(const RibValue& v) {
   return out;
 }
 
+/// A request's arguments read leniently: what is missing or of another
+/// kind reads as a default.
+struct Args {
+  const std::vector<RibValue>& a;
+  std::size_t size() const { return a.size(); }
+  /// Argument i if it is a number, else def.
+  float num(std::size_t i, float def = 0.0f) const {
+    return i < a.size() && a[i].kind == RibValue::Kind::kNumber ? float(a[i].number) : def;
+  }
+  /// Argument i if it is a string, else "".
+  std::string str(std::size_t i) const {
+    return i < a.size() && a[i].kind == RibValue::Kind::kString ? a[i].text : std::string();
+  }
+  /// The numbers of argument i (a number or an array of them).
+  std::vector<float> arr(std::size_t i) const {
+    return i < a.size() ? numbers_of(a[i]) : std::vector<float>();
+  }
+  /// count numbers given either as one array or as count arguments
+  /// (ScreenWindow, Color, Sphere).
+  std::vector<float> numbers(std::size_t count) const {
+    if (a.size() == 1) return arr(0);
+    std::vector<float> out;
+    for (std::size_t i = 0; i < count; ++i) out.push_back(num(i));
+    return out;
+  }
+};
+
 /// Requests that do not change what the preview draws; taken without a word.
 const std::set<std::string, std::less<>>& ignored_requests() {
   // clang-format off
@@ -205,6 +232,10 @@ const std::set<std::string, std::less<>>& ignored_requests() {
   // clang-format on
   return s;
 }
+
+struct CurveSpan;
+struct CurveShading;
+struct RibbonEdge;
 
 class Scene : public RibWalker::Client {
  public:
@@ -254,10 +285,26 @@ class Scene : public RibWalker::Client {
     return i < list.size() && list[i];
   }
   void begin_world();
+  // The requests by kind; each false for a request that is not its kind.
+  bool camera_request(const RibRequest& r, const std::string& where);
+  bool transform_request(const RibRequest& r, const std::string& where);
+  bool attribute_request(const RibRequest& r, const std::string& where);
+  bool geometry_request(const RibRequest& r, const std::string& where);
+  void basis(const RibRequest& r);
+  void procedural_request(const RibRequest& r, const std::string& where);
+  void polygon(const RibRequest& r, const std::string& where);
+  void points_polygons(const RibRequest& r, const std::string& where);
   void light(const RibRequest& r, std::size_t first, const std::string& where);
   void surface(const RibRequest& r);
   bool params(const RibRequest& r, std::size_t first, std::vector<Var>& vars,
               std::vector<std::vector<float>>& store, const std::string& where);
+  /// Draws segment seg of curve c as a ribbon.
+  void curve_segment(const CurveShading& sh, const CurveSpan& c, int seg);
+  /// The ribbon's edges and colour at u on segment seg (cv: the segment's
+  /// control points, camera space); false where an edge is not between the
+  /// clipping planes.
+  bool ribbon_edge(const CurveShading& sh, const CurveSpan& c, int seg, float u,
+                   const glm::vec3 cv[4], RibbonEdge& e);
   void polygons(const std::vector<int>& nverts, const std::vector<int>& verts,
                 const std::vector<Var>& vars, std::size_t npoints);
   void sphere(float radius, float zmin, float zmax, float thetamax);
@@ -288,6 +335,7 @@ class Scene : public RibWalker::Client {
   std::map<std::string, std::unique_ptr<ri::ProceduralDso>> dsos_;
   std::map<std::string, std::unique_ptr<Texture>> textures_;  ///< null: could not be read
   DrawList draw_;
+  std::vector<shading::Light> lights_scratch_;  ///< the lights at a point, reused
 };
 
 /// Receives what a DSO emits and hands its curves to the scene.
@@ -491,19 +539,84 @@ void basis_weights(const std::array<float, 16>& M, float t, float w[4], float dw
   }
 }
 
+/// One curve of a Curves request: where its values start, and its counts.
+struct CurveSpan {
+  std::size_t index = 0;  ///< which curve (its uniform values)
+  bool cubic = false;
+  int vstep = 3;
+  int nv = 0;                          ///< vertices
+  int nseg = 0;                        ///< segments
+  int nvary = 0;                       ///< varying values
+  std::size_t vbase = 0, varbase = 0;  ///< its first vertex and varying value
+};
+
+/// A value of v (comps floats) on curve c at segment seg and local u, w the
+/// cubic basis weights at u.
+void curve_value(const Var& v, const CurveSpan& c, int seg, float u, const float* w, int comps,
+                 float* out) {
+  const float* f = v.f;
+  const std::size_t n = std::size_t(comps);
+  switch (v.decl.cls) {
+    case StorageClass::kConstant:
+      for (int k = 0; k < comps; ++k) out[k] = f[k];
+      break;
+    case StorageClass::kUniform:
+      for (std::size_t k = 0; k < n; ++k) out[k] = f[c.index * n + k];
+      break;
+    case StorageClass::kVertex:
+    case StorageClass::kFaceVertex:
+      for (std::size_t k = 0; k < n; ++k) {
+        out[k] = 0.0f;
+        const int nk = c.cubic ? 4 : 2;
+        for (int j = 0; j < nk; ++j) {
+          const int idx = ((c.cubic ? seg * c.vstep : seg) + j) % c.nv;
+          const float wj = c.cubic ? w[j] : (j == 0 ? 1.0f - u : u);
+          out[k] += wj * f[(c.vbase + std::size_t(idx)) * n + k];
+        }
+      }
+      break;
+    default: {  // varying, facevarying: linear between segment ends
+      const std::size_t i0 = c.varbase + std::size_t(seg % c.nvary);
+      const std::size_t i1 = c.varbase + std::size_t((seg + 1) % c.nvary);
+      for (std::size_t k = 0; k < n; ++k) out[k] = (1.0f - u) * f[i0 * n + k] + u * f[i1 * n + k];
+    }
+  }
+}
+
+/// What a Curves request draws with: its values that the preview uses, and
+/// the attribute state they are drawn in.
+struct CurveShading {
+  const Var* P = nullptr;
+  const Var *width = nullptr, *N = nullptr, *Cs = nullptr, *Nskin = nullptr;
+  const Var *S = nullptr, *Tp = nullptr;  ///< texture coordinates across and along
+  float constant_width = 1.0f;
+  const Texture* texture = nullptr;
+  const std::array<float, 16>* basis = nullptr;
+  glm::mat4 ctm{1.0f};
+  glm::mat3 normal_matrix{1.0f};
+  float scale = 1.0f;  ///< of lengths, object to camera
+  const Attributes* attributes = nullptr;
+  glm::vec3 ambient{0.0f};
+};
+
+/// A ribbon's cross-section at one point of a curve: its two edges (camera
+/// space) and its shaded colour.
+struct RibbonEdge {
+  glm::vec3 A, B, color;
+};
+
 void Scene::curves(const std::string& type, const std::string& wrap, const std::vector<int>& nverts,
                    const std::vector<Var>& vars, const std::array<float, 16>& basis, int vstep,
                    const glm::mat4& ctm, const std::string& where) {
-  const bool cubic = type == "cubic";
-  const bool periodic = wrap == "periodic";
   const ri::CurveSizes sizes =
       ri::curve_sizes(type, wrap, int(nverts.size()), nverts.data(), vstep);
   if (!sizes.valid) {
     warn(where, "Curves: " + sizes.why + ", skipped");
     return;
   }
-  const Var* P = find_var(vars, "P");
-  if (!P || P->decl.type != ValueType::kPoint || P->n < sizes.vertex * 3) {
+  CurveShading sh;
+  sh.P = find_var(vars, "P");
+  if (!sh.P || sh.P->decl.type != ValueType::kPoint || sh.P->n < sizes.vertex * 3) {
     warn(where, "Curves without a vertex point P, skipped");
     return;
   }
@@ -512,160 +625,137 @@ void Scene::curves(const std::string& type, const std::string& wrap, const std::
     if (!v || ri::components(v->decl.type) * v->decl.array != comps) return nullptr;
     return v->n >= sizes.of(v->decl.cls) * std::size_t(comps) ? v : nullptr;
   };
-  const Var* width = usable("width", 1);
+  sh.width = usable("width", 1);
   const Var* cwidth = usable("constantwidth", 1);
-  const Var* N = usable("N", 3);
-  const Var* Cs = usable("Cs", 3);
-  const Var* Nskin = usable(shading::kSkinNormal, 3);
-  const Var* S = usable(shading::kBarbParam, 1);
-  const Var* Tp = usable(shading::kRachisParam, 1);
-  const Attributes& a = attr();
-  const Texture* tex = a.texturename.empty() ? nullptr : texture(a.texturename, where);
+  sh.constant_width = cwidth ? cwidth->f[0] : 1.0f;
+  sh.N = usable("N", 3);
+  sh.Cs = usable("Cs", 3);
+  sh.Nskin = usable(shading::kSkinNormal, 3);
+  sh.S = usable(shading::kBarbParam, 1);
+  sh.Tp = usable(shading::kRachisParam, 1);
+  sh.attributes = &attr();
+  const std::string& texturename = sh.attributes->texturename;
+  sh.texture = texturename.empty() ? nullptr : texture(texturename, where);
+  sh.basis = &basis;
+  sh.ctm = ctm;
   const glm::mat3 m3(ctm);
-  const glm::mat3 nm = glm::transpose(glm::inverse(m3));
-  const float scale = std::cbrt(std::fabs(glm::determinant(m3)));
-  const float cw = cwidth ? cwidth->f[0] : 1.0f;
-  std::vector<shading::Light> lights;
-  const glm::vec3 ambient = [&] {
-    glm::vec3 s(0.0f);
-    for (std::size_t i = 0; i < lights_.size(); ++i)
-      if (on(i) && lights_[i].kind == LightDef::kAmbient) s += lights_[i].color;
-    return s;
-  }();
+  sh.normal_matrix = glm::transpose(glm::inverse(m3));
+  sh.scale = std::cbrt(std::fabs(glm::determinant(m3)));
+  for (std::size_t i = 0; i < lights_.size(); ++i)
+    if (on(i) && lights_[i].kind == LightDef::kAmbient) sh.ambient += lights_[i].color;
 
-  std::size_t vbase = 0, varbase = 0;
+  const bool periodic = wrap == "periodic";
+  CurveSpan c;
+  c.cubic = type == "cubic";
+  c.vstep = vstep;
   for (std::size_t i = 0; i < nverts.size(); ++i) {
-    const int nv = nverts[i];
-    const int nseg =
-        cubic ? (periodic ? nv / vstep : (nv - 4) / vstep + 1) : (periodic ? nv : nv - 1);
-    const int nvary = cubic ? (periodic ? nseg : nseg + 1) : nv;
-    // A value of storage class c, for curve i, at segment seg and local u.
-    auto value = [&](const Var* v, int seg, float u, const float* w, int comps, float* out) {
-      const float* f = v->f;
-      switch (v->decl.cls) {
-        case StorageClass::kConstant:
-          for (int c = 0; c < comps; ++c) out[c] = f[c];
-          break;
-        case StorageClass::kUniform:
-          for (int c = 0; c < comps; ++c) out[c] = f[i * std::size_t(comps) + std::size_t(c)];
-          break;
-        case StorageClass::kVertex:
-        case StorageClass::kFaceVertex:
-          for (int c = 0; c < comps; ++c) {
-            out[c] = 0.0f;
-            const int nk = cubic ? 4 : 2;
-            for (int k = 0; k < nk; ++k) {
-              const int idx = ((cubic ? seg * vstep : seg) + k) % nv;
-              const float wk = cubic ? w[k] : (k == 0 ? 1.0f - u : u);
-              out[c] += wk * f[(vbase + std::size_t(idx)) * std::size_t(comps) + std::size_t(c)];
-            }
-          }
-          break;
-        default: {  // varying, facevarying: linear between segment ends
-          const std::size_t i0 = varbase + std::size_t(seg % nvary);
-          const std::size_t i1 = varbase + std::size_t((seg + 1) % nvary);
-          for (int c = 0; c < comps; ++c)
-            out[c] = (1.0f - u) * f[i0 * std::size_t(comps) + std::size_t(c)] +
-                     u * f[i1 * std::size_t(comps) + std::size_t(c)];
-        }
-      }
-    };
-    for (int seg = 0; seg < nseg; ++seg) {
-      // Subdivisions from the projected length of the segment's control polygon.
-      const int nk = cubic ? 4 : 2;
-      glm::vec3 cv[4];
-      float len = 0.0f;
-      bool behind = false;
-      for (int k = 0; k < nk; ++k) {
-        const int idx = ((cubic ? seg * vstep : seg) + k) % nv;
-        const float* p = &P->f[(vbase + std::size_t(idx)) * 3];
-        cv[k] = glm::vec3(ctm * glm::vec4(p[0], p[1], p[2], 1.0f));
-        if (cv[k].z <= camera_.near) behind = true;
-      }
-      if (!behind)
-        for (int k = 1; k < nk; ++k)
-          len += glm::length(glm::vec2(camera_.to_raster(cv[k])) -
-                             glm::vec2(camera_.to_raster(cv[k - 1])));
-      const int steps = behind ? 8 : std::clamp(int(std::ceil(len / 3.0f)), 1, cubic ? 32 : 1);
-      std::uint32_t prev_a = 0, prev_b = 0;
-      bool have_prev = false;
-      for (int s = 0; s <= steps; ++s) {
-        const float u = float(s) / float(steps);
-        float w[4], dw[4];
-        glm::vec3 Pc, Tc;
-        if (cubic) {
-          basis_weights(basis, u, w, dw);
-          Pc = w[0] * cv[0] + w[1] * cv[1] + w[2] * cv[2] + w[3] * cv[3];
-          Tc = dw[0] * cv[0] + dw[1] * cv[1] + dw[2] * cv[2] + dw[3] * cv[3];
-        } else {
-          Pc = (1.0f - u) * cv[0] + u * cv[1];
-          Tc = cv[1] - cv[0];
-        }
-        float wid = cw;
-        if (width) value(width, seg, u, w, 1, &wid);
-        wid *= scale;
-        glm::vec3 Nc(0.0f), Ns(0.0f), col = a.color;
-        if (N) {
-          float n3[3];
-          value(N, seg, u, w, 3, n3);
-          Nc = nm * glm::vec3(n3[0], n3[1], n3[2]);
-        }
-        if (Nskin) {
-          float n3[3];
-          value(Nskin, seg, u, w, 3, n3);
-          Ns = nm * glm::vec3(n3[0], n3[1], n3[2]);
-        }
-        if (Cs) {
-          float c3[3];
-          value(Cs, seg, u, w, 3, c3);
-          col = {c3[0], c3[1], c3[2]};
-        }
-        if (tex) {
-          float st[2] = {0.0f, 0.0f};
-          if (S) value(S, seg, u, w, 1, &st[0]);
-          if (Tp) value(Tp, seg, u, w, 1, &st[1]);
-          col *= tex->lookup(st[0], st[1]);
-        }
-        const float tl = glm::length(Tc);
-        const glm::vec3 T = tl > 0.0f ? Tc / tl : glm::vec3(0, 1, 0);
-        glm::vec3 side = N ? glm::cross(T, Nc) : glm::vec3(0.0f);
-        if (!(glm::length(side) > 1e-12f)) {
-          side = glm::cross(T, Pc);  // camera-facing
-          Nc = glm::cross(side, T);
-        }
-        const float sl = glm::length(side);
-        side = sl > 0.0f ? side / sl : glm::vec3(1, 0, 0);
-        const glm::vec3 A = Pc - side * (0.5f * wid), B = Pc + side * (0.5f * wid);
-        if (!(A.z > camera_.near && B.z > camera_.near && A.z < camera_.far && B.z < camera_.far)) {
-          have_prev = false;
-          continue;
-        }
-        shading::CurvePoint x;
-        x.T = T;
-        x.N = Nc;
-        x.Nskin = Ns;
-        x.V = -glm::normalize(Pc);
-        x.Cs = col;
-        x.v = (float(seg) + u) / float(nseg);
-        shade_lights(Pc, lights);
-        const glm::vec3 c = shading::shade(a.feather, x, lights.data(), lights.size(), ambient);
-        const glm::vec3 ra = camera_.to_raster(A), rb = camera_.to_raster(B);
-        const std::uint32_t ia = draw_.add_vertex({ra.x, ra.y, 1.0f / A.z, c.r, c.g, c.b});
-        const std::uint32_t ib = draw_.add_vertex({rb.x, rb.y, 1.0f / B.z, c.r, c.g, c.b});
-        if (have_prev) {
-          draw_.add_triangle(prev_a, prev_b, ib);
-          draw_.add_triangle(prev_a, ib, ia);
-        }
-        prev_a = ia;
-        prev_b = ib;
-        have_prev = true;
-      }
-    }
+    c.index = i;
+    c.nv = nverts[i];
+    c.nseg =
+        c.cubic ? (periodic ? c.nv / vstep : (c.nv - 4) / vstep + 1) : (periodic ? c.nv : c.nv - 1);
+    c.nvary = c.cubic ? (periodic ? c.nseg : c.nseg + 1) : c.nv;
+    for (int seg = 0; seg < c.nseg; ++seg) curve_segment(sh, c, seg);
     draw_.end_group();
     ++stats_.curves;
-    vbase += std::size_t(nv);
-    varbase += std::size_t(nvary);
+    c.vbase += std::size_t(c.nv);
+    c.varbase += std::size_t(c.nvary);
   }
+}
+
+void Scene::curve_segment(const CurveShading& sh, const CurveSpan& c, int seg) {
+  // Subdivisions from the projected length of the segment's control polygon.
+  const int nk = c.cubic ? 4 : 2;
+  glm::vec3 cv[4];
+  float len = 0.0f;
+  bool behind = false;
+  for (int k = 0; k < nk; ++k) {
+    const int idx = ((c.cubic ? seg * c.vstep : seg) + k) % c.nv;
+    const float* p = &sh.P->f[(c.vbase + std::size_t(idx)) * 3];
+    cv[k] = glm::vec3(sh.ctm * glm::vec4(p[0], p[1], p[2], 1.0f));
+    if (cv[k].z <= camera_.near) behind = true;
+  }
+  if (!behind)
+    for (int k = 1; k < nk; ++k)
+      len += glm::length(glm::vec2(camera_.to_raster(cv[k])) -
+                         glm::vec2(camera_.to_raster(cv[k - 1])));
+  const int steps = behind ? 8 : std::clamp(int(std::ceil(len / 3.0f)), 1, c.cubic ? 32 : 1);
+  std::uint32_t prev_a = 0, prev_b = 0;
+  bool have_prev = false;
+  for (int s = 0; s <= steps; ++s) {
+    RibbonEdge e;
+    if (!ribbon_edge(sh, c, seg, float(s) / float(steps), cv, e)) {
+      have_prev = false;
+      continue;
+    }
+    const glm::vec3 ra = camera_.to_raster(e.A), rb = camera_.to_raster(e.B);
+    const glm::vec3& col = e.color;
+    const std::uint32_t ia = draw_.add_vertex({ra.x, ra.y, 1.0f / e.A.z, col.r, col.g, col.b});
+    const std::uint32_t ib = draw_.add_vertex({rb.x, rb.y, 1.0f / e.B.z, col.r, col.g, col.b});
+    if (have_prev) {
+      draw_.add_triangle(prev_a, prev_b, ib);
+      draw_.add_triangle(prev_a, ib, ia);
+    }
+    prev_a = ia;
+    prev_b = ib;
+    have_prev = true;
+  }
+}
+
+bool Scene::ribbon_edge(const CurveShading& sh, const CurveSpan& c, int seg, float u,
+                        const glm::vec3 cv[4], RibbonEdge& e) {
+  float w[4], dw[4];
+  glm::vec3 Pc, Tc;
+  if (c.cubic) {
+    basis_weights(*sh.basis, u, w, dw);
+    Pc = w[0] * cv[0] + w[1] * cv[1] + w[2] * cv[2] + w[3] * cv[3];
+    Tc = dw[0] * cv[0] + dw[1] * cv[1] + dw[2] * cv[2] + dw[3] * cv[3];
+  } else {
+    Pc = (1.0f - u) * cv[0] + u * cv[1];
+    Tc = cv[1] - cv[0];
+  }
+  auto vec3 = [&](const Var* v) {
+    float x[3];
+    curve_value(*v, c, seg, u, w, 3, x);
+    return glm::vec3(x[0], x[1], x[2]);
+  };
+  float wid = sh.constant_width;
+  if (sh.width) curve_value(*sh.width, c, seg, u, w, 1, &wid);
+  wid *= sh.scale;
+  const Attributes& a = *sh.attributes;
+  glm::vec3 Nc(0.0f), Ns(0.0f), col = a.color;
+  if (sh.N) Nc = sh.normal_matrix * vec3(sh.N);
+  if (sh.Nskin) Ns = sh.normal_matrix * vec3(sh.Nskin);
+  if (sh.Cs) col = vec3(sh.Cs);
+  if (sh.texture) {
+    float st[2] = {0.0f, 0.0f};
+    if (sh.S) curve_value(*sh.S, c, seg, u, w, 1, &st[0]);
+    if (sh.Tp) curve_value(*sh.Tp, c, seg, u, w, 1, &st[1]);
+    col *= sh.texture->lookup(st[0], st[1]);
+  }
+  const float tl = glm::length(Tc);
+  const glm::vec3 T = tl > 0.0f ? Tc / tl : glm::vec3(0, 1, 0);
+  glm::vec3 side = sh.N ? glm::cross(T, Nc) : glm::vec3(0.0f);
+  if (!(glm::length(side) > 1e-12f)) {
+    side = glm::cross(T, Pc);  // camera-facing
+    Nc = glm::cross(side, T);
+  }
+  const float sl = glm::length(side);
+  side = sl > 0.0f ? side / sl : glm::vec3(1, 0, 0);
+  e.A = Pc - side * (0.5f * wid);
+  e.B = Pc + side * (0.5f * wid);
+  if (!(e.A.z > camera_.near && e.B.z > camera_.near && e.A.z < camera_.far && e.B.z < camera_.far))
+    return false;
+  shading::CurvePoint x;
+  x.T = T;
+  x.N = Nc;
+  x.Nskin = Ns;
+  x.V = -glm::normalize(Pc);
+  x.Cs = col;
+  x.v = (float(seg) + u) / float(c.nseg);
+  shade_lights(Pc, lights_scratch_);
+  e.color =
+      shading::shade(a.feather, x, lights_scratch_.data(), lights_scratch_.size(), sh.ambient);
+  return true;
 }
 
 void Scene::polygons(const std::vector<int>& nverts, const std::vector<int>& verts,
@@ -940,55 +1030,64 @@ void Scene::procedural2(const RibRequest& r, const std::string& where) {
 
 bool Scene::on_request(const RibRequest& r, const RibPlace& place, std::string&) {
   const std::string where = place.where(r.line);
-  const auto& a = r.args;
-  auto num = [&](std::size_t i, float def = 0.0f) {
-    return i < a.size() && a[i].kind == RibValue::Kind::kNumber ? float(a[i].number) : def;
-  };
-  auto str = [&](std::size_t i) -> std::string {
-    return i < a.size() && a[i].kind == RibValue::Kind::kString ? a[i].text : std::string();
-  };
-  auto arr = [&](std::size_t i) -> std::vector<float> {
-    return i < a.size() ? numbers_of(a[i]) : std::vector<float>();
-  };
   const std::string& n = r.name;
   if (skipped_in_motion(r)) return true;
-
   if (n == "MotionBegin")
     motion_ = 0;
   else if (n == "MotionEnd")
     motion_ = -1;
   else if (n == "Option") {
     // Option "searchpath" is the walker's; the others change nothing drawn.
-  } else if (n == "Format") {
-    camera_.width = std::max(1, int(num(0, 640)));
-    camera_.height = std::max(1, int(num(1, 480)));
-    camera_.pixel_aspect = num(2, 1.0f) > 0 ? num(2, 1.0f) : 1.0f;
+  } else if (!camera_request(r, where) && !transform_request(r, where) &&
+             !attribute_request(r, where) && !geometry_request(r, where) &&
+             ignored_requests().count(n) == 0) {
+    unknown(where, n + " is not supported by the preview, skipped");
+  }
+  return true;
+}
+
+bool Scene::camera_request(const RibRequest& r, const std::string& where) {
+  const Args a{r.args};
+  const std::string& n = r.name;
+  if (n == "Format") {
+    camera_.width = std::max(1, int(a.num(0, 640)));
+    camera_.height = std::max(1, int(a.num(1, 480)));
+    camera_.pixel_aspect = a.num(2, 1.0f) > 0 ? a.num(2, 1.0f) : 1.0f;
   } else if (n == "PixelSamples") {
-    pixel_samples_ = std::max(1, int(num(0, 1) * num(1, 1) + 0.5f));
+    pixel_samples_ = std::max(1, int(a.num(0, 1) * a.num(1, 1) + 0.5f));
   } else if (n == "ScreenWindow") {
-    const std::vector<float> s =
-        a.size() == 1 ? arr(0) : std::vector<float>{num(0), num(1), num(2), num(3)};
+    const std::vector<float> s = a.numbers(4);
     if (s.size() == 4) {
       camera_.screen = {s[0], s[1], s[2], s[3]};
       camera_.screen_given = true;
     }
   } else if (n == "Projection") {
-    const std::string kind = str(0);
+    const std::string kind = a.str(0);
     camera_.perspective = kind == "perspective";
     attr().ctm = glm::mat4(1.0f);  // RISpec: what follows is the camera transform
     if (kind != "perspective" && kind != "orthographic")
       unknown(where, "Projection \"" + kind + "\" is not supported; orthographic used");
     for (std::size_t i = 1; i + 1 < a.size(); i += 2)
-      if (bare_token_name(str(i)) == "fov" && !arr(i + 1).empty()) camera_.fov = arr(i + 1)[0];
+      if (bare_token_name(a.str(i)) == "fov" && !a.arr(i + 1).empty())
+        camera_.fov = a.arr(i + 1)[0];
   } else if (n == "Clipping") {
-    camera_.near = std::max(1e-6f, num(0, 1e-4f));
-    camera_.far = num(1, 1e30f);
+    camera_.near = std::max(1e-6f, a.num(0, 1e-4f));
+    camera_.far = a.num(1, 1e30f);
   } else if (n == "WorldBegin") {
     begin_world();
-  } else if (n == "Identity") {
+  } else {
+    return false;
+  }
+  return true;
+}
+
+bool Scene::transform_request(const RibRequest& r, const std::string& where) {
+  const Args a{r.args};
+  const std::string& n = r.name;
+  if (n == "Identity") {
     attr().ctm = world_ ? world_to_camera_ : glm::mat4(1.0f);
   } else if (n == "Transform" || n == "ConcatTransform") {
-    const std::vector<float> m = arr(0);
+    const std::vector<float> m = a.arr(0);
     if (m.size() != 16) {
       warn(where, n + ": expected 16 numbers, skipped");
       return true;
@@ -999,16 +1098,16 @@ bool Scene::on_request(const RibRequest& r, const RibPlace& place, std::string&)
     else
       attr().ctm = (world_ ? world_to_camera_ : glm::mat4(1.0f)) * t;
   } else if (n == "Translate") {
-    attr().ctm = glm::translate(attr().ctm, glm::vec3(num(0), num(1), num(2)));
+    attr().ctm = glm::translate(attr().ctm, glm::vec3(a.num(0), a.num(1), a.num(2)));
   } else if (n == "Scale") {
-    attr().ctm = glm::scale(attr().ctm, glm::vec3(num(0, 1), num(1, 1), num(2, 1)));
+    attr().ctm = glm::scale(attr().ctm, glm::vec3(a.num(0, 1), a.num(1, 1), a.num(2, 1)));
   } else if (n == "Rotate") {
-    const glm::vec3 axis(num(1), num(2), num(3));
-    if (glm::length(axis) > 0) attr().ctm = glm::rotate(attr().ctm, glm::radians(num(0)), axis);
+    const glm::vec3 axis(a.num(1), a.num(2), a.num(3));
+    if (glm::length(axis) > 0) attr().ctm = glm::rotate(attr().ctm, glm::radians(a.num(0)), axis);
   } else if (n == "CoordinateSystem") {
-    coordsys_[str(0)] = attr().ctm;
+    coordsys_[a.str(0)] = attr().ctm;
   } else if (n == "CoordSysTransform") {
-    const std::string s = str(0);
+    const std::string s = a.str(0);
     if (s == "camera")
       attr().ctm = glm::mat4(1.0f);
     else if (coordsys_.count(s))
@@ -1022,7 +1121,16 @@ bool Scene::on_request(const RibRequest& r, const RibPlace& place, std::string&)
       attr().ctm = transforms_.back();
       transforms_.pop_back();
     }
-  } else if (n == "AttributeBegin") {
+  } else {
+    return false;
+  }
+  return true;
+}
+
+bool Scene::attribute_request(const RibRequest& r, const std::string& where) {
+  const Args a{r.args};
+  const std::string& n = r.name;
+  if (n == "AttributeBegin") {
     attrs_.push_back(attr());
     transform_marks_.push_back(int(transforms_.size()));
   } else if (n == "AttributeEnd") {
@@ -1034,118 +1142,141 @@ bool Scene::on_request(const RibRequest& r, const RibPlace& place, std::string&)
       warn(where, "AttributeEnd without AttributeBegin, skipped");
     }
   } else if (n == "Color") {
-    const std::vector<float> c =
-        a.size() == 1 ? arr(0) : std::vector<float>{num(0), num(1), num(2)};
+    const std::vector<float> c = a.numbers(3);
     if (c.size() >= 3) attr().color = {c[0], c[1], c[2]};
   } else if (n == "Surface") {
     surface(r);
   } else if (n == "Declare") {
     std::string why;
-    if (!declarations_.declare(str(0), str(1), why)) warn(where, why);
+    if (!declarations_.declare(a.str(0), a.str(1), why)) warn(where, why);
   } else if (n == "LightSource" || n == "AreaLightSource") {
     // The handle (a number or a string) is there when the count is even.
-    if (!a.empty() && a[0].kind == RibValue::Kind::kString)
-      light(r, a.size() % 2 == 0 ? 2 : 1, where);
+    if (!r.args.empty() && r.args[0].kind == RibValue::Kind::kString)
+      light(r, r.args.size() % 2 == 0 ? 2 : 1, where);
   } else if (n == "Illuminate") {
-    const std::string h = a.empty() ? std::string() : a[0].text;
+    const std::string h = r.args.empty() ? std::string() : r.args[0].text;
     std::vector<char>& list = attr().lights_on;
     list.resize(lights_.size(), 0);
     for (std::size_t i = 0; i < lights_.size(); ++i)
-      if (lights_[i].handle == h) list[i] = num(1, 1.0f) != 0.0f;
-  } else if (n == "ReadArchive") {
+      if (lights_[i].handle == h) list[i] = a.num(1, 1.0f) != 0.0f;
+  } else if (n == "Basis") {
+    basis(r);
+  } else {
+    return false;
+  }
+  return true;
+}
+
+void Scene::basis(const RibRequest& r) {
+  // Basis "name" step "name" step, or matrices; the v basis is what curves use.
+  static const std::map<std::string, std::array<float, 16>> named = {
+      {"bezier", {-1, 3, -3, 1, 3, -6, 3, 0, -3, 3, 0, 0, 1, 0, 0, 0}},
+      {"b-spline",
+       {-1.f / 6, 3.f / 6, -3.f / 6, 1.f / 6, 3.f / 6, -6.f / 6, 3.f / 6, 0, -3.f / 6, 0, 3.f / 6,
+        0, 1.f / 6, 4.f / 6, 1.f / 6, 0}},
+      {"catmull-rom",
+       {-0.5f, 1.5f, -1.5f, 0.5f, 1, -2.5f, 2, -0.5f, -0.5f, 0, 0.5f, 0, 0, 1, 0, 0}},
+      {"hermite", {2, 1, -2, 1, -3, -2, 3, -1, 0, 1, 0, 0, 1, 0, 0, 0}},
+      {"power", {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}}};
+  const auto& a = r.args;
+  if (a.size() < 4) return;
+  if (a[2].kind == RibValue::Kind::kString && named.count(a[2].text))
+    attr().basis = named.at(a[2].text);
+  else if (a[2].kind == RibValue::Kind::kNumberArray && a[2].numbers.size() == 16)
+    for (int i = 0; i < 16; ++i) attr().basis[std::size_t(i)] = float(a[2].numbers[std::size_t(i)]);
+  attr().vstep = std::max(1, int(Args{a}.num(3, 3)));
+}
+
+bool Scene::geometry_request(const RibRequest& r, const std::string& where) {
+  const Args a{r.args};
+  const std::string& n = r.name;
+  if (n == "ReadArchive") {
     // The walker follows those that name a file.
     warn(where, "archive \"\" not found, skipped");
   } else if (n == "Procedural2") {
     procedural2(r, where);
   } else if (n == "Procedural") {
-    const std::string kind = str(0);
-    const std::vector<float> b = arr(2);
-    if (a.size() < 3 || a[1].kind != RibValue::Kind::kStringArray || b.size() != 6) {
-      warn(where, "Procedural: expected a name, [strings] and a bound of 6 numbers, skipped");
-      return true;
-    }
-    const auto& s = a[1].strings;
-    if (kind == "DelayedReadArchive") {
-      // The walker follows those with a file and a bound, and nothing else.
-      warn(where, "Procedural: expected a name, [strings] and a bound of 6 numbers, skipped");
-      return true;
-    }
-    if (kind == "DynamicLoad" && s.size() >= 2)
-      procedural(s[0], s[1], b.data(), where);
-    else
-      unknown(where, "Procedural \"" + kind + "\" is not supported by the preview, skipped");
+    procedural_request(r, where);
   } else if (n == "Curves") {
-    if (a.size() < 3 || a[1].kind != RibValue::Kind::kNumberArray) {
+    if (r.args.size() < 3 || r.args[1].kind != RibValue::Kind::kNumberArray) {
       warn(where, "Curves: malformed, skipped");
       return true;
     }
     std::vector<int> nv;
-    for (double d : a[1].numbers) nv.push_back(int(d));
+    for (double d : r.args[1].numbers) nv.push_back(int(d));
     std::vector<Var> vars;
     std::vector<std::vector<float>> store;
     if (!params(r, 3, vars, store, where)) return true;
     const Attributes at = attr();
-    curves(str(0), str(2), nv, vars, at.basis, at.vstep, at.ctm, where);
-  } else if (n == "Basis") {
-    // Basis "name" step "name" step, or matrices; the v basis is what curves use.
-    static const std::map<std::string, std::array<float, 16>> named = {
-        {"bezier", {-1, 3, -3, 1, 3, -6, 3, 0, -3, 3, 0, 0, 1, 0, 0, 0}},
-        {"b-spline",
-         {-1.f / 6, 3.f / 6, -3.f / 6, 1.f / 6, 3.f / 6, -6.f / 6, 3.f / 6, 0, -3.f / 6, 0, 3.f / 6,
-          0, 1.f / 6, 4.f / 6, 1.f / 6, 0}},
-        {"catmull-rom",
-         {-0.5f, 1.5f, -1.5f, 0.5f, 1, -2.5f, 2, -0.5f, -0.5f, 0, 0.5f, 0, 0, 1, 0, 0}},
-        {"hermite", {2, 1, -2, 1, -3, -2, 3, -1, 0, 1, 0, 0, 1, 0, 0, 0}},
-        {"power", {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}}};
-    if (a.size() >= 4) {
-      if (a[2].kind == RibValue::Kind::kString && named.count(a[2].text))
-        attr().basis = named.at(a[2].text);
-      else if (a[2].kind == RibValue::Kind::kNumberArray && a[2].numbers.size() == 16)
-        for (int i = 0; i < 16; ++i)
-          attr().basis[std::size_t(i)] = float(a[2].numbers[std::size_t(i)]);
-      attr().vstep = std::max(1, int(num(3, 3)));
-    }
+    curves(a.str(0), a.str(2), nv, vars, at.basis, at.vstep, at.ctm, where);
   } else if (n == "Polygon") {
-    std::vector<Var> vars;
-    std::vector<std::vector<float>> store;
-    if (!params(r, 0, vars, store, where)) return true;
-    const Var* P = find_var(vars, "P");
-    if (!P) return true;
-    const int np = int(P->n / 3);
-    std::vector<int> verts(static_cast<std::size_t>(np));
-    for (int i = 0; i < np; ++i) verts[std::size_t(i)] = i;
-    // Polygon's varying values are per vertex, as PointsPolygons' are.
-    polygons({np}, verts, vars, std::size_t(np));
+    polygon(r, where);
   } else if (n == "PointsPolygons" || n == "SubdivisionMesh") {
-    const std::size_t o = n == "SubdivisionMesh" ? 1 : 0;  // the scheme comes first
-    if (a.size() < o + 2 || a[o].kind != RibValue::Kind::kNumberArray ||
-        a[o + 1].kind != RibValue::Kind::kNumberArray) {
-      warn(where, n + ": malformed, skipped");
-      return true;
-    }
-    std::vector<int> nv, vi;
-    for (double d : a[o].numbers) nv.push_back(int(d));
-    for (double d : a[o + 1].numbers) vi.push_back(int(d));
-    std::size_t first = o + 2;
-    if (n == "SubdivisionMesh") {
-      // tags nargs intargs floatargs: skipped (the cage is drawn as polygons).
-      first += 4;
-      unknown(where, "SubdivisionMesh is drawn as its control polygons");
-    }
-    std::vector<Var> vars;
-    std::vector<std::vector<float>> store;
-    if (!params(r, first, vars, store, where)) return true;
-    int np = 0;
-    for (int v : vi) np = std::max(np, v + 1);
-    polygons(nv, vi, vars, std::size_t(np));
+    points_polygons(r, where);
   } else if (n == "Sphere") {
-    const std::vector<float> s =
-        a.size() == 1 ? arr(0) : std::vector<float>{num(0), num(1), num(2), num(3)};
+    const std::vector<float> s = a.numbers(4);
     if (s.size() >= 4 && s[0] > 0) sphere(s[0], s[1], s[2], s[3]);
-  } else if (ignored_requests().count(n) == 0) {
-    unknown(where, n + " is not supported by the preview, skipped");
+  } else {
+    return false;
   }
   return true;
+}
+
+void Scene::procedural_request(const RibRequest& r, const std::string& where) {
+  const Args a{r.args};
+  const std::string kind = a.str(0);
+  const std::vector<float> b = a.arr(2);
+  if (r.args.size() < 3 || r.args[1].kind != RibValue::Kind::kStringArray || b.size() != 6) {
+    warn(where, "Procedural: expected a name, [strings] and a bound of 6 numbers, skipped");
+    return;
+  }
+  const auto& s = r.args[1].strings;
+  if (kind == "DelayedReadArchive")
+    // The walker follows those with a file and a bound, and nothing else.
+    warn(where, "Procedural: expected a name, [strings] and a bound of 6 numbers, skipped");
+  else if (kind == "DynamicLoad" && s.size() >= 2)
+    procedural(s[0], s[1], b.data(), where);
+  else
+    unknown(where, "Procedural \"" + kind + "\" is not supported by the preview, skipped");
+}
+
+void Scene::polygon(const RibRequest& r, const std::string& where) {
+  std::vector<Var> vars;
+  std::vector<std::vector<float>> store;
+  if (!params(r, 0, vars, store, where)) return;
+  const Var* P = find_var(vars, "P");
+  if (!P) return;
+  const int np = int(P->n / 3);
+  std::vector<int> verts(static_cast<std::size_t>(np));
+  for (int i = 0; i < np; ++i) verts[std::size_t(i)] = i;
+  // Polygon's varying values are per vertex, as PointsPolygons' are.
+  polygons({np}, verts, vars, std::size_t(np));
+}
+
+void Scene::points_polygons(const RibRequest& r, const std::string& where) {
+  const std::string& n = r.name;
+  const auto& a = r.args;
+  const std::size_t o = n == "SubdivisionMesh" ? 1 : 0;  // the scheme comes first
+  if (a.size() < o + 2 || a[o].kind != RibValue::Kind::kNumberArray ||
+      a[o + 1].kind != RibValue::Kind::kNumberArray) {
+    warn(where, n + ": malformed, skipped");
+    return;
+  }
+  std::vector<int> nv, vi;
+  for (double d : a[o].numbers) nv.push_back(int(d));
+  for (double d : a[o + 1].numbers) vi.push_back(int(d));
+  std::size_t first = o + 2;
+  if (n == "SubdivisionMesh") {
+    // tags nargs intargs floatargs: skipped (the cage is drawn as polygons).
+    first += 4;
+    unknown(where, "SubdivisionMesh is drawn as its control polygons");
+  }
+  std::vector<Var> vars;
+  std::vector<std::vector<float>> store;
+  if (!params(r, first, vars, store, where)) return;
+  int np = 0;
+  for (int v : vi) np = std::max(np, v + 1);
+  polygons(nv, vi, vars, std::size_t(np));
 }
 
 }  // namespace
