@@ -2,39 +2,24 @@
 // zlib-compressed).
 #include "feathers/preview/preview.h"
 
-#include <ImfHeader.h>
-#include <ImfRgbaFile.h>
-#include <ImfStdIO.h>
+#include "feathers/io/exr.h"
+
 #include <zlib.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <exception>
 
 namespace feathers {
 FEATHERS_NAMESPACE_BEGIN
 namespace preview {
 
 bool encode_exr(const Image& image, std::string& out, std::string& error) {
-  try {
-    std::vector<Imf::Rgba> px(std::size_t(image.width) * std::size_t(image.height));
-    for (std::size_t i = 0; i < px.size(); ++i) {
-      const float* c = &image.rgba[i * 4];
-      px[i] = Imf::Rgba(c[0], c[1], c[2], c[3]);
-    }
-    Imf::StdOSStream stream;
-    Imf::Header header(image.width, image.height, 1.0f, Imath::V2f(0, 0), 1.0f, Imf::INCREASING_Y,
-                       Imf::ZIP_COMPRESSION);
-    Imf::RgbaOutputFile file(stream, header, Imf::WRITE_RGBA, 1);
-    file.setFrameBuffer(px.data(), 1, std::size_t(image.width));
-    file.writePixels(image.height);
-    out = stream.str();
-    return true;
-  } catch (const std::exception& e) {
-    error = std::string("cannot encode OpenEXR: ") + e.what();
+  if (image.rgba.size() < 4 * std::size_t(image.width) * std::size_t(image.height)) {
+    error = "cannot encode OpenEXR: the image holds too few pixels";
     return false;
   }
+  return encode_rgba_exr(image.rgba.data(), image.width, image.height, out, error);
 }
 
 namespace {

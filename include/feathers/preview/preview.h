@@ -95,7 +95,9 @@ struct Camera {
 bool render_preview(const std::string& path, const PreviewOptions& options, Image& image,
                     PreviewStats& stats, std::string& error);
 
-/// The image as OpenEXR, half-float RGBA, scanline, ZIP-compressed.
+/// The image as OpenEXR, half-float RGBA, scanline, ZIP-compressed
+/// (encode_rgba_exr, io/exr.h). False, with error, when it holds fewer than
+/// width x height pixels or OpenEXR refuses it.
 bool encode_exr(const Image& image, std::string& out, std::string& error);
 
 /// The image as an 8-bit RGBA PNG: colours un-premultiplied, clamped to
