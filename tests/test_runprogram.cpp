@@ -16,6 +16,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <cstdio>
 #include <random>
@@ -68,6 +69,10 @@ Outcome run(const std::vector<std::string>& args, const std::string& input,
   posix_spawn_file_actions_destroy(&fa);
   ::close(in[0]);
   ::close(out[1]);
+  // A program that exits before reading its input (--help, a bad flag)
+  // closes the pipe: the write then fails with EPIPE instead of the signal
+  // killing this test.
+  std::signal(SIGPIPE, SIG_IGN);
   std::thread writer([&] {
     std::size_t done = 0;
     while (spawned == 0 && done < input.size()) {
