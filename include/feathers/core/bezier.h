@@ -23,17 +23,33 @@ using Cubic = std::array<T, 4>;
 
 using Cubic3 = Cubic<glm::vec3>;
 
+/// The points of De Casteljau's construction at t: the three of its first
+/// round of linear interpolation, the two of its second, and the point of
+/// the curve.
+template <class T>
+struct DeCasteljau {
+  T ab, bc, cd, abc, bcd, p;
+};
+
+/// De Casteljau's construction of c at t.
+template <class T>
+inline DeCasteljau<T> de_casteljau_steps(const Cubic<T>& c, float t) {
+  const float s = 1.0f - t;
+  DeCasteljau<T> d;
+  d.ab = s * c[0] + t * c[1];
+  d.bc = s * c[1] + t * c[2];
+  d.cd = s * c[2] + t * c[3];
+  d.abc = s * d.ab + t * d.bc;
+  d.bcd = s * d.bc + t * d.cd;
+  d.p = s * d.abc + t * d.bcd;
+  return d;
+}
+
 /// Evaluate by De Casteljau's algorithm: three rounds of linear interpolation.
 /// Numerically the most robust form; exact at t = 0 and t = 1.
 template <class T>
 inline T bezier_de_casteljau(const Cubic<T>& c, float t) {
-  const float s = 1.0f - t;
-  const T ab = s * c[0] + t * c[1];
-  const T bc = s * c[1] + t * c[2];
-  const T cd = s * c[2] + t * c[3];
-  const T abc = s * ab + t * bc;
-  const T bcd = s * bc + t * cd;
-  return s * abc + t * bcd;
+  return de_casteljau_steps(c, t).p;
 }
 
 /// Evaluate by the Bernstein form, sum B_i,3(t) cv[i]: fewer operations than
@@ -56,15 +72,9 @@ inline T bezier_derivative(const Cubic<T>& c, float t) {
 /// Split at t into [0,t] and [t,1]; both halves trace the original curve.
 template <class T>
 inline void bezier_split(const Cubic<T>& c, float t, Cubic<T>& left, Cubic<T>& right) {
-  const float s = 1.0f - t;
-  const T ab = s * c[0] + t * c[1];
-  const T bc = s * c[1] + t * c[2];
-  const T cd = s * c[2] + t * c[3];
-  const T abc = s * ab + t * bc;
-  const T bcd = s * bc + t * cd;
-  const T p = s * abc + t * bcd;
-  left = {c[0], ab, abc, p};
-  right = {p, bcd, cd, c[3]};
+  const DeCasteljau<T> d = de_casteljau_steps(c, t);
+  left = {c[0], d.ab, d.abc, d.p};
+  right = {d.p, d.bcd, d.cd, c[3]};
 }
 
 /// An axis-aligned box. Empty until a point is added.
