@@ -224,29 +224,52 @@ bool RibReader::read_binary(Token& t, RibValue& array) {
     t.text = request_codes_[code];
     return true;
   }
-  if (c >= kFloatArray && c <= kFloatArrayLast) {
-    const std::size_t l = c - kFloatArray + 1;
-    if (!take(at, l, "float array length")) return false;
-    const std::uint64_t n = unsigned_be(l);
-    if (n > (text_.size() - pos_) / 4)
-      return fail_at(at, "truncated float array (" + std::to_string(n) + " floats, " +
-                             std::to_string(text_.size() - pos_) + " bytes left)");
-    t.kind = Token::Kind::kFloatArray;
-    array = RibValue{};
-    array.kind = RibValue::Kind::kNumberArray;
-    array.numbers.reserve(std::size_t(n));
-    array.numbers_text.reserve(std::size_t(n));
-    for (std::uint64_t i = 0; i < n; ++i) {
-      const auto bits = std::uint32_t(unsigned_be(4));
-      float f;
-      std::memcpy(&f, &bits, sizeof f);
-      array.numbers.push_back(f);
-      std::string text;
-      append_float(text, f);
-      array.numbers_text.push_back(std::move(text));
-    }
+  if (c >= kFloatArray && c <= kFloatArrayLast) return read_float_array(at, c, t, array);
+  if (c == kDefineRequest || (c >= kDefineString && c <= kDefineStringLast))
+    return read_definition(at, c);  // kNone
+  if (c == kStringRef || c == kStringRefLast) {
+    const std::size_t w = c - kStringRef + 1;
+    if (!take(at, w, "string token")) return false;
+    const auto token = std::uint32_t(unsigned_be(w));
+    const auto it = defined_strings_.find(token);
+    if (it == defined_strings_.end())
+      return fail_at(at, "string token " + std::to_string(token) + " is used before it is defined (0315)");
+    if (!count_bytes(it->second.size())) return false;
+    t.kind = Token::Kind::kString;
+    t.text = it->second;
     return true;
   }
+  return fail_at(at, "reserved byte " + octal(c));
+}
+
+/// A float array (0310-0313): its length, then that many IEEE floats.
+bool RibReader::read_float_array(std::size_t at, unsigned char c, Token& t, RibValue& array) {
+  const std::size_t l = c - kFloatArray + 1;
+  if (!take(at, l, "float array length")) return false;
+  const std::uint64_t n = unsigned_be(l);
+  if (n > (text_.size() - pos_) / 4)
+    return fail_at(at, "truncated float array (" + std::to_string(n) + " floats, " +
+                           std::to_string(text_.size() - pos_) + " bytes left)");
+  t.kind = Token::Kind::kFloatArray;
+  array = RibValue{};
+  array.kind = RibValue::Kind::kNumberArray;
+  array.numbers.reserve(std::size_t(n));
+  array.numbers_text.reserve(std::size_t(n));
+  for (std::uint64_t i = 0; i < n; ++i) {
+    const auto bits = std::uint32_t(unsigned_be(4));
+    float f;
+    std::memcpy(&f, &bits, sizeof f);
+    array.numbers.push_back(f);
+    std::string text;
+    append_float(text, f);
+    array.numbers_text.push_back(std::move(text));
+  }
+  return true;
+}
+
+/// A request's or a string's definition (0314, 0315-0316), which yields no
+/// token: the name a request code stands for, or the string a token does.
+bool RibReader::read_definition(std::size_t at, unsigned char c) {
   if (c == kDefineRequest) {
     if (!take(at, 1, "request definition")) return false;
     const auto code = static_cast<unsigned char>(text_[pos_++]);
@@ -272,18 +295,6 @@ bool RibReader::read_binary(Token& t, RibValue& array) {
                              " bytes (FEATHERS_MAX_RIB_BYTES raises the limit)");
     slot = std::move(s);
     return true;  // kNone
-  }
-  if (c == kStringRef || c == kStringRefLast) {
-    const std::size_t w = c - kStringRef + 1;
-    if (!take(at, w, "string token")) return false;
-    const auto token = std::uint32_t(unsigned_be(w));
-    const auto it = defined_strings_.find(token);
-    if (it == defined_strings_.end())
-      return fail_at(at, "string token " + std::to_string(token) + " is used before it is defined (0315)");
-    if (!count_bytes(it->second.size())) return false;
-    t.kind = Token::Kind::kString;
-    t.text = it->second;
-    return true;
   }
   return fail_at(at, "reserved byte " + octal(c));
 }

@@ -105,6 +105,8 @@ class RibReader {
   bool read_number(double& v, std::string& text);
   bool read_array(RibValue& v);
   bool read_binary(Token& t, RibValue& array);  ///< array: a 0310 float array
+  bool read_float_array(std::size_t at, unsigned char code, Token& t, RibValue& array);
+  bool read_definition(std::size_t at, unsigned char code);  ///< 0314 and 0315-0316
   bool read_definition_string(std::size_t at, std::string& out);
   bool take(std::size_t at, std::size_t n, const char* what);
   std::uint64_t unsigned_be(std::size_t n);
