@@ -1,5 +1,7 @@
 #include "feathers/frames/generator.h"
 
+#include "frame_rib.h"
+
 #include "feathers/core/expand.h"
 #include "feathers/core/hash.h"
 #include "feathers/core/payload.h"
@@ -200,11 +202,6 @@ void write_procedural_call(RibWriter& rib, const RibgenOptions& options, const s
   }
 }
 
-void write_vec(RibWriter& rib, const glm::vec3& v) {
-  const float a[3] = {v.x, v.y, v.z};
-  rib.floats(a, 3);
-}
-
 /// World-to-camera for RenderMan's left-handed camera space (x right, y up,
 /// z forward), as the row-vector matrix Transform takes.
 void write_camera(RibWriter& rib, const Groom& g) {
@@ -212,10 +209,7 @@ void write_camera(RibWriter& rib, const Groom& g) {
   glm::vec3 r = glm::cross(g.camera_up, f);
   r = glm::dot(r, r) > 1e-12f ? glm::normalize(r) : any_perpendicular(f);
   const glm::vec3 u = glm::cross(f, r);
-  const glm::vec3& p = g.camera_position;
-  const float m[16] = {r.x, u.x, f.x, 0, r.y, u.y, f.y, 0, r.z, u.z, f.z, 0,
-                       -glm::dot(r, p), -glm::dot(u, p), -glm::dot(f, p), 1};
-  rib.request("Transform").floats(m, 16);
+  write_world_to_camera(rib, g.camera_position, r, u, f);
 }
 
 /// The beauty image, per RISpec 3.2: Display name type mode; Quantize
@@ -921,18 +915,7 @@ FrameStats Generator::write_frame(int frame) const {
     if (options_.archives_only) {
       rib.verbatim(calls);
     } else {
-      if (!options_.procedural_searchpath.empty()) {
-        const char* sp[1] = {options_.procedural_searchpath.c_str()};
-        rib.request("Option").str("searchpath").str("string procedural").strings(sp, 1);
-      }
-      if (!options_.shader_searchpath.empty()) {
-        const char* sp[1] = {options_.shader_searchpath.c_str()};
-        rib.request("Option").str("searchpath").str("string shader").strings(sp, 1);
-      }
-      const std::string archive_path = options_.archive_searchpath + ":&";
-      const char* ap[1] = {archive_path.c_str()};
-      rib.request("Option").str("searchpath").str("string archive").strings(ap, 1);
-      rib.request("FrameBegin").num(frame);
+      write_frame_begin(rib, options_, frame);
       if (!groom_.header.empty()) {
         std::string header;
         std::string why;

@@ -1,5 +1,7 @@
 #include "feathers/frames/shading_passes.h"
 
+#include "frame_rib.h"
+
 #include "feathers/core/input_error.h"
 #include "feathers/core/shading.h"
 #include "feathers/frames/generator.h"
@@ -21,11 +23,6 @@ namespace {
 
 constexpr float kPi = 3.14159265358979f;
 
-void write_vec(RibWriter& rib, const glm::vec3& v) {
-  const float a[3] = {v.x, v.y, v.z};
-  rib.floats(a, 3);
-}
-
 /// An orthonormal frame whose third axis is f (unit), left-handed as
 /// RenderMan's camera space: x right, y up, z forward.
 void frame_along(const glm::vec3& f, glm::vec3& r, glm::vec3& u) {
@@ -40,9 +37,7 @@ void frame_along(const glm::vec3& f, glm::vec3& r, glm::vec3& u) {
 void write_view(RibWriter& rib, const glm::vec3& p, const glm::vec3& f) {
   glm::vec3 r, u;
   frame_along(f, r, u);
-  const float m[16] = {r.x, u.x, f.x, 0, r.y, u.y, f.y, 0, r.z, u.z, f.z, 0,
-                       -glm::dot(r, p), -glm::dot(u, p), -glm::dot(f, p), 1};
-  rib.request("Transform").floats(m, 16);
+  write_world_to_camera(rib, p, r, u, f);
 }
 
 /// Object-to-world placing an object at p with its +z along f.
@@ -262,18 +257,7 @@ std::size_t write_shadow_passes(const Groom& groom, const RibgenOptions& options
       rib.header();
       rib.comment("shadow pass of light \"" + l.name + "\" (" + l.type + ") for " + groom.name +
                   " frame " + std::to_string(frame) + (deep ? ": a deep shadow map" : ": a depth map"));
-      if (!options.procedural_searchpath.empty()) {
-        const char* sp[1] = {options.procedural_searchpath.c_str()};
-        rib.request("Option").str("searchpath").str("string procedural").strings(sp, 1);
-      }
-      if (!options.shader_searchpath.empty()) {
-        const char* sp[1] = {options.shader_searchpath.c_str()};
-        rib.request("Option").str("searchpath").str("string shader").strings(sp, 1);
-      }
-      const std::string archive_path = options.archive_searchpath + ":&";
-      const char* ap[1] = {archive_path.c_str()};
-      rib.request("Option").str("searchpath").str("string archive").strings(ap, 1);
-      rib.request("FrameBegin").num(frame);
+      write_frame_begin(rib, options, frame);
       const ShadowDisplay display = shadow_display(deep, groom.renderer, nullptr);
       rib.request("Display").str(m.map).str(display.driver).str(display.mode);
       rib.request("Format").num(groom.shadows.resolution).num(groom.shadows.resolution).num(1.0f);
