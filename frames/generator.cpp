@@ -535,6 +535,154 @@ Generator::Turns Generator::turns_since_last_frame(
   return turns;
 }
 
+namespace {
+
+/// Seconds between laps of a frame's stages.
+class Stopwatch {
+ public:
+  /// Seconds since the last lap (or the start).
+  double lap() {
+    const auto now = std::chrono::steady_clock::now();
+    const double s = std::chrono::duration<double>(now - since_).count();
+    since_ = now;
+    return s;
+  }
+  /// Seconds since the start.
+  double total() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+ private:
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), since_ = start_;
+};
+
+/// The skin at each of a frame's motion samples (one without motion blur).
+struct Samples {
+  std::vector<float> times;  ///< offsets from the frame
+  std::vector<std::vector<glm::vec3>> points, normals;
+};
+
+/// A frame's feathers: per system, one per follicle.
+using Feathers = std::vector<std::vector<Feather>>;
+
+/// The simulated rachises of a frame (dynamics or coherence): those of the
+/// frame's state and, between frames (motion samples), interpolated between
+/// the states around them. Each state file is read once.
+class SimulatedRachises {
+ public:
+  SimulatedRachises(const Generator& generator, int frame) : generator_(generator), frame_(frame) {}
+
+  /// Follicle id's rachis at frame + offset.
+  Cubic3 at(std::uint64_t id, float offset) {
+    const double t = double(frame_) + double(offset);
+    int f0 = int(std::floor(t));
+    float a = float(t - double(f0));
+    if (a > 0.0f && !std::filesystem::exists(generator_.state_file(f0))) {  // before the simulation began
+      ++f0;
+      a = 0.0f;
+    }
+    Cubic3 r = rachis(state(f0), id);
+    if (a > 0.0f && std::filesystem::exists(generator_.state_file(f0 + 1))) {
+      const Cubic3 r1 = rachis(state(f0 + 1), id);
+      for (int j = 0; j < 4; ++j) r[std::size_t(j)] += a * (r1[std::size_t(j)] - r[std::size_t(j)]);
+    }
+    return r;
+  }
+
+ private:
+  const RachisDynamics& state(int f) {
+    auto it = states_.find(f);
+    if (it == states_.end()) {
+      const std::string file = generator_.state_file(f);
+      if (!std::filesystem::exists(file))
+        throw InputError(file + ": no simulated state for frame " + std::to_string(f) +
+                         " (run ribgen over the frames from " +
+                         std::to_string(generator_.simulation_start()) +
+                         " without --reuse-dynamics)");
+      it = states_.emplace(f, load_dynamics(file)).first;
+    }
+    return it->second;
+  }
+
+  Cubic3 rachis(const RachisDynamics& s, std::uint64_t id) const {
+    const std::size_t i = s.find(id);
+    if (i == RachisDynamics::npos)
+      throw InputError(generator_.state_file(int(s.frame())) + ": follicle " + std::to_string(id) +
+                       " is not in the simulated state (the groom changed since: simulate again)");
+    return generator_.groom().solvers.dynamics.enabled ? s.rachis(i) : s.target(i);
+  }
+
+  const Generator& generator_;
+  const int frame_;
+  std::map<int, RachisDynamics> states_;
+};
+
+}  // namespace
+
+class Generator::Frame {
+ public:
+  Frame(const Generator& generator, int frame)
+      : g_(generator), frame_(frame), mesh_(generator.cache_->rest()) {}
+
+  /// The skin at the frame's motion samples, spread evenly over the groom's
+  /// shutter.
+  Samples sample_skin() const;
+  /// Every feather of the frame, groomed at every sample (on the simulated
+  /// rachises when the groom simulates), so that solvers can see them all.
+  Feathers groom(const Samples& samples) const;
+
+ private:
+  const Generator& g_;
+  const int frame_;
+  const Mesh& mesh_;
+};
+
+Samples Generator::Frame::sample_skin() const {
+  const Groom& groom = g_.groom_;
+  Samples s;
+  s.times = {0.0f};
+  if (groom.motion_blur()) {
+    s.times.clear();
+    const int n = groom.motion_samples;
+    for (int k = 0; k < n; ++k)
+      s.times.push_back(groom.shutter_open +
+                        (groom.shutter_close - groom.shutter_open) * float(k) / float(n - 1));
+  }
+  for (float t : s.times) {
+    s.points.push_back(g_.positions_at(frame_, t));
+    s.normals.push_back(vertex_normals(mesh_, s.points.back()));
+  }
+  return s;
+}
+
+Feathers Generator::Frame::groom(const Samples& samples) const {
+  std::optional<SimulatedRachises> simulated;
+  if (g_.simulated()) simulated.emplace(g_, frame_);
+  Feathers feathers(g_.systems_.size());
+  std::size_t follicle = 0;  // over the systems, in order
+  for (std::size_t s = 0; s < g_.systems_.size(); ++s) {
+    const System& sys = g_.systems_[s];
+    feathers[s].reserve(sys.follicles.size());
+    for (const Follicle& fol : sys.follicles) {
+      Feather f;
+      for (std::size_t k = 0; k < samples.times.size(); ++k) {
+        const SkinFrame skin =
+            g_.follicle_frame(follicle, fol, samples.points[k], samples.normals[k]);
+        Cubic3 rachis;
+        if (simulated) rachis = simulated->at(fol.id, samples.times[k]);
+        Feather fk = groom_feather(*sys.groom, fol, skin, simulated ? &rachis : nullptr);
+        if (k == 0)
+          f = std::move(fk);
+        else
+          f.poses.push_back(fk.poses[0]);
+      }
+      ++follicle;
+      feathers[s].push_back(std::move(f));
+    }
+  }
+  return feathers;
+}
+
 FrameStats Generator::write_frame(int frame) const {
   const auto start = std::chrono::steady_clock::now();
   // Seconds since `since`, and `since` moved to now.
@@ -548,20 +696,11 @@ FrameStats Generator::write_frame(int frame) const {
   FrameStats st;
   st.frame = frame;
   const Mesh& mesh = cache_->rest();
-  // The skin at each motion sample (one without motion blur).
-  std::vector<float> times{0.0f};
-  if (groom_.motion_blur()) {
-    times.clear();
-    const int n = groom_.motion_samples;
-    for (int k = 0; k < n; ++k)
-      times.push_back(groom_.shutter_open +
-                      (groom_.shutter_close - groom_.shutter_open) * float(k) / float(n - 1));
-  }
-  std::vector<std::vector<glm::vec3>> sample_points, sample_normals;
-  for (float t : times) {
-    sample_points.push_back(positions_at(frame, t));
-    sample_normals.push_back(vertex_normals(mesh, sample_points.back()));
-  }
+  const Frame stages(*this, frame);
+  const Samples samples = stages.sample_skin();
+  const std::vector<float>& times = samples.times;
+  const std::vector<std::vector<glm::vec3>>& sample_points = samples.points;
+  const std::vector<std::vector<glm::vec3>>& sample_normals = samples.normals;
   const std::string stem = groom_.name + "." + frame_digits(frame);
   std::string error;
   // Shading (shading_passes.h): the binding in each archive, the lights and
@@ -577,66 +716,8 @@ FrameStats Generator::write_frame(int frame) const {
   RibWriter callw(calls, options_.rib_format);
   ScratchLease<KeptText> kept_text;
   std::string& text = kept_text.get().group;
-  // The simulated rachises: those of the frame's state, and between frames
-  // (motion samples) interpolated between the states around them.
   const SolverSettings& solvers = groom_.solvers;
-  std::map<int, RachisDynamics> states;
-  auto state = [&](int f) -> const RachisDynamics& {
-    auto it = states.find(f);
-    if (it == states.end()) {
-      if (!std::filesystem::exists(state_file(f)))
-        throw InputError(state_file(f) + ": no simulated state for frame " + std::to_string(f) +
-                         " (run ribgen over the frames from " +
-                         std::to_string(simulation_start()) + " without --reuse-dynamics)");
-      it = states.emplace(f, load_dynamics(state_file(f))).first;
-    }
-    return it->second;
-  };
-  auto simulated_rachis = [&](const RachisDynamics& s, std::uint64_t id) {
-    const std::size_t i = s.find(id);
-    if (i == RachisDynamics::npos)
-      throw InputError(state_file(int(s.frame())) + ": follicle " + std::to_string(id) +
-                       " is not in the simulated state (the groom changed since: simulate again)");
-    return solvers.dynamics.enabled ? s.rachis(i) : s.target(i);
-  };
-  auto rachis_at = [&](std::uint64_t id, float offset) {
-    const double t = double(frame) + double(offset);
-    int f0 = int(std::floor(t));
-    float a = float(t - double(f0));
-    if (a > 0.0f && !std::filesystem::exists(state_file(f0))) {  // before the simulation began
-      ++f0;
-      a = 0.0f;
-    }
-    Cubic3 r = simulated_rachis(state(f0), id);
-    if (a > 0.0f && std::filesystem::exists(state_file(f0 + 1))) {
-      const Cubic3 r1 = simulated_rachis(state(f0 + 1), id);
-      for (int j = 0; j < 4; ++j) r[std::size_t(j)] += a * (r1[std::size_t(j)] - r[std::size_t(j)]);
-    }
-    return r;
-  };
-
-  // Every feather of the frame first, so that solvers can see them all.
-  std::vector<std::vector<Feather>> feathers(systems_.size());
-  std::size_t follicle = 0;  // over the systems, in order
-  for (std::size_t s = 0; s < systems_.size(); ++s) {
-    const System& sys = systems_[s];
-    feathers[s].reserve(sys.follicles.size());
-    for (const Follicle& fol : sys.follicles) {
-      Feather f;
-      for (std::size_t k = 0; k < times.size(); ++k) {
-        const SkinFrame skin = follicle_frame(follicle, fol, sample_points[k], sample_normals[k]);
-        Cubic3 rachis;
-        if (simulated()) rachis = rachis_at(fol.id, times[k]);
-        Feather fk = groom_feather(*sys.groom, fol, skin, simulated() ? &rachis : nullptr);
-        if (k == 0)
-          f = std::move(fk);
-        else
-          f.poses.push_back(fk.poses[0]);
-      }
-      ++follicle;
-      feathers[s].push_back(std::move(f));
-    }
-  }
+  Feathers feathers = stages.groom(samples);
 
   st.seconds_groom = lap(clock);
 

@@ -194,6 +194,9 @@ class Generator {
 
  private:
   struct System;
+  /// One frame's stages, from the skin at the frame's times to the files
+  /// (generator.cpp); write_frame() runs them in order.
+  class Frame;
   /// Skin positions at frame + offset, linear between cached frames.
   std::vector<glm::vec3> positions_at(int frame, float offset) const;
   /// From the last frame to these feathers, in degrees: the largest turn
