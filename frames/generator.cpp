@@ -436,6 +436,17 @@ std::string Generator::frame_file(int frame) const {
   return options_.out_dir + "/" + groom_.name + "." + frame_digits(frame) + ".rib";
 }
 
+void Generator::Turns::add_to(FrameStats& st) const {
+  st.max_rachis_turn_deg = turn;
+  st.max_twist_deg = twist;
+  st.max_skin_turn_deg = skin_turn;
+  st.max_skin_twist_deg = skin_twist;
+  st.max_crease_turn_deg = crease;
+  st.max_crease_chord_turn_deg = crease_chord;
+  st.max_crease_chord_world_turn_deg = crease_chord_world;
+  st.creased = creased;
+}
+
 Generator::Turns Generator::turns_since_last_frame(
     int frame, const std::vector<std::vector<Feather>>& feathers) const {
   const Mesh& mesh = cache_->rest();
@@ -617,6 +628,250 @@ class SimulatedRachises {
   std::map<int, RachisDynamics> states_;
 };
 
+/// The skin queries of a frame's motion samples: those the thread kept from
+/// its last frame refit when it was of the same generator (key), else built
+/// anew.
+const std::vector<SkinQuery>& fit_skins(KeptSkins& kept, std::uint64_t key, const Mesh& mesh,
+                                        const Samples& samples) {
+  std::vector<SkinQuery>& skins = kept.skins;
+  const bool refit = kept.key == key && skins.size() == samples.times.size();
+  kept.key = 0;  // none is usable until all are built or refit (either may throw)
+  if (!refit) skins.clear();
+  for (std::size_t k = 0; k < samples.times.size(); ++k)
+    if (refit)
+      skins[k].refit(samples.points[k], samples.normals[k]);
+    else
+      skins.emplace_back(mesh, samples.points[k], samples.normals[k]);
+  kept.key = key;
+  return skins;
+}
+
+/// The barb solver over a frame's feathers, numbered over the systems in
+/// order, against the skin of each motion sample. With `memorize`, keeps
+/// what it found of each feather and sample for interpenetration, which
+/// solves again every feather it moves: the CVs it left where they were are
+/// not queried again.
+class BarbSolving {
+ public:
+  /// split: per feather, whether its barbs reach the renderer split for its
+  /// system's pattern.
+  BarbSolving(const std::vector<SkinQuery>& skins, float skin_offset,
+              std::vector<std::uint8_t> split, bool memorize)
+      : skins_(skins), skin_offset_(skin_offset), split_(std::move(split)) {
+    if (memorize) memos_.resize(split_.size() * skins_.size());
+  }
+
+  /// The control barbs of sample k of feather i out of that sample's skin,
+  /// at the offset its rachis sets now.
+  void solve_sample(Feather& f, std::size_t i, std::size_t k) {
+    Feather one = f;
+    one.poses = {f.poses[k]};
+    solve_barbs(one, skins_[k], offset(f), memos_.empty() ? nullptr : &memos_[i * skins_.size() + k]);
+    f.poses[k] = one.poses[0];
+  }
+
+  /// Every CV the DSO emits of feather i (of sample `only`, or of all) out
+  /// of the skin (feathers::solve_emitted); returns the CVs left inside.
+  std::size_t solve_emitted(Feather& f, std::size_t i, int only = -1, int sparse = 0) const {
+    return feathers::solve_emitted(f, skins_.data(), skins_.size(), offset(f), split_[i] != 0,
+                                   only, sparse)
+        .inside_after;
+  }
+
+  /// The CVs the DSO emits of feather i inside the skin.
+  std::size_t count_inside(const Feather& f, std::size_t i) const {
+    return count_emitted_inside(f, skins_.data(), skins_.size(), split_[i] != 0);
+  }
+
+ private:
+  float offset(const Feather& f) const {
+    return skin_offset_ * bezier_arc_length(f.poses[0].rachis);
+  }
+
+  const std::vector<SkinQuery>& skins_;
+  const float skin_offset_;
+  const std::vector<std::uint8_t> split_;
+  std::vector<BarbSolverMemo> memos_;  ///< per feather and sample
+};
+
+/// What the barb solver's first pass left.
+struct FirstBarbs {
+  /// With measure (else -1): the CVs the DSO emits inside the skin, as groomed.
+  long long inside_before = -1;
+  /// With interpenetration: per feather, the CVs its emitted solve left inside.
+  std::vector<std::size_t> left_inside;
+};
+
+/// The barb solver's first pass: every feather's control barbs at every
+/// sample; with `emitted` (interpenetration on, which starts from feathers
+/// out of the skin as the DSO grows them, so that its layers are not undone
+/// by the last word) every CV the DSO emits too. With `measure`, the CVs
+/// emitted inside the skin are counted first.
+FirstBarbs solve_control_barbs(Feathers& feathers, BarbSolving& solver, bool measure,
+                               bool emitted) {
+  FirstBarbs out;
+  if (measure) out.inside_before = 0;
+  std::size_t i = 0;
+  for (std::vector<Feather>& system_feathers : feathers)
+    for (Feather& f : system_feathers) {
+      if (measure) out.inside_before += (long long)solver.count_inside(f, i);
+      for (std::size_t k = 0; k < f.poses.size(); ++k) solver.solve_sample(f, i, k);
+      if (emitted) out.left_inside.push_back(solver.solve_emitted(f, i));
+      ++i;
+    }
+  return out;
+}
+
+/// The last word: every CV the DSO will emit at full detail, interpolated
+/// barbs included, out of the skin of its sample; a feather that
+/// interpenetration did not move (`moved`, per feather; empty: every
+/// feather moved) is as the first pass left it. Returns the CVs left inside.
+std::size_t solve_emitted_cvs(Feathers& feathers, const BarbSolving& solver,
+                              const FirstBarbs& first, const std::vector<std::uint8_t>& moved) {
+  std::size_t inside = 0, i = 0;
+  for (std::vector<Feather>& system_feathers : feathers)
+    for (Feather& f : system_feathers) {
+      inside += i < moved.size() && !moved[i] ? first.left_inside[i] : solver.solve_emitted(f, i);
+      ++i;
+    }
+  return inside;
+}
+
+std::vector<Feather> all_feathers(const Feathers& feathers) {
+  std::vector<Feather> all;
+  for (const std::vector<Feather>& system_feathers : feathers)
+    all.insert(all.end(), system_feathers.begin(), system_feathers.end());
+  return all;
+}
+
+/// With LIFTDUMP set in the environment, writes to that file a line per
+/// feather: its index, its root, how far interpenetration lifted its tip
+/// along the skin normal (a fraction of its chord) and the largest turn of
+/// its barbs in degrees.
+void dump_lifts(const std::vector<Feather>& before, const std::vector<Feather>& after,
+                const char* dump) {
+  FILE* fp = std::fopen(dump, "w");
+  for (std::size_t q = 0; q < after.size(); ++q) {
+    const FeatherPose& a = before[q].poses[0]; const FeatherPose& b = after[q].poses[0];
+    const float len = glm::length(a.rachis[3] - a.rachis[0]);
+    const float lift = glm::dot(b.rachis[3] - a.rachis[3], a.skin_normal) / len;
+    float turn = 0.0f;
+    for (int sd = 0; sd < 2; ++sd) for (int k = 0; k < after[q].params[sd].count; ++k) {
+      const glm::vec3 da = glm::normalize(a.barbs[sd][k][3] - a.barbs[sd][k][0]), db = glm::normalize(b.barbs[sd][k][3] - b.barbs[sd][k][0]);
+      turn = std::max(turn, std::acos(std::clamp(glm::dot(da, db), -1.0f, 1.0f)) * 57.29578f);
+    }
+    std::fprintf(fp, "%zu %g %g %g %g %g\n", q, a.rachis[0].x, a.rachis[0].y, a.rachis[0].z, lift, turn);
+  }
+  std::fclose(fp);
+}
+
+/// What interpenetration did.
+struct Interpenetrated {
+  std::size_t close_before = 0, close_after = 0;  ///< probes too close to a feather on top
+  /// Per feather: whether interpenetration moved it (solved its barbs again).
+  std::vector<std::uint8_t> moved;
+};
+
+/// Interpenetration over the feathers of every system together (layers: per
+/// feather, its system's layer), with the barb solver, when on, after every
+/// round's moves: a barb turned into the skin comes back out, and the next
+/// round lifts the one on top instead.
+Interpenetrated interpenetrate(Feathers& feathers, const SolverSettings& solvers,
+                               const std::vector<float>& layers, BarbSolving* barbs) {
+  std::vector<Feather> all = all_feathers(feathers);
+  InterpenetrationOptions io = default_options(all);
+  if (solvers.interpenetration_gap > 0.0f) io.gap = solvers.interpenetration_gap;
+  io.iterations = solvers.interpenetration_iterations;
+  io.sheet_barbs = solvers.interpenetration_sheet_barbs;
+  io.layers = layers;
+  io.max_lift = solvers.interpenetration_max_lift;
+  io.max_barb_turn = solvers.interpenetration_max_barb_turn;
+  Interpenetrated out;
+  out.moved.assign(all.size(), 0);
+  if (barbs)
+    io.constrain = [&](Feather& f, std::size_t k) {
+      const std::size_t i = std::size_t(&f - all.data());
+      out.moved[i] = 1;
+      barbs->solve_sample(f, i, k);
+      barbs->solve_emitted(f, i, int(k), io.sheet_barbs);
+    };
+  const char* dump = std::getenv("LIFTDUMP");
+  const std::vector<Feather> before = dump ? all : std::vector<Feather>();
+  const InterpenetrationStats is = resolve_interpenetration(all, io);
+  if (dump) dump_lifts(before, all, dump);
+  out.close_before = is.close_before;
+  out.close_after = is.close_after;
+  std::size_t i = 0;
+  for (std::vector<Feather>& system_feathers : feathers)
+    for (Feather& f : system_feathers) f = std::move(all[i++]);
+  return out;
+}
+
+/// The skin that the coverage measure counts: its vertices that are not
+/// bare and not inside the skin (buried in another shell of it, as where a
+/// wing's root sinks into the body), at the first sample; and how far a
+/// vane covers it: the longest rachis.
+struct Coverage {
+  std::vector<glm::vec3> points, normals;
+  float reach = 0.0f;
+};
+
+/// skin: the first sample's query, or null to build one. bare: per vertex,
+/// whether the groom's bare map marks it (empty: none).
+Coverage coverage(const Mesh& mesh, const Samples& samples, const SkinQuery* skin,
+                  const std::vector<std::uint8_t>& bare, const Feathers& feathers) {
+  Coverage c;
+  for (const std::vector<Feather>& system_feathers : feathers)
+    for (const Feather& f : system_feathers)
+      if (!f.poses.empty())
+        c.reach = std::max(c.reach, glm::length(f.poses[0].rachis[3] - f.poses[0].rachis[0]));
+  std::optional<SkinQuery> own;
+  if (!skin) skin = &own.emplace(mesh, samples.points[0], samples.normals[0]);
+  for (std::size_t i = 0; i < samples.points[0].size(); ++i) {
+    if (i < bare.size() && bare[i]) continue;
+    if (skin->inside(samples.points[0][i])) continue;
+    c.points.push_back(samples.points[0][i]);
+    c.normals.push_back(samples.normals[0][i]);
+  }
+  return c;
+}
+
+/// The measures on the vanes (measure_vanes): barb segments piercing
+/// another feather's vane, and the fraction of the counted skin covered.
+struct Vanes {
+  long long close_pairs = 0;
+  double covered = 0.0;
+};
+
+Vanes vane_measures(const Feathers& feathers, const Coverage& c) {
+  const VaneMeasures m = measure_vanes(all_feathers(feathers), c.points, c.normals, c.reach);
+  return {(long long)m.close_pairs,
+          c.points.empty() ? 0.0 : double(m.covered) / double(c.points.size())};
+}
+
+/// What solving a frame found, FrameStats' fields of the same names.
+struct Solved {
+  long long cvs_inside_skin_before = -1;
+  std::size_t cvs_inside_skin_after = 0;
+  std::size_t close_probes_before = 0, close_probes_after = 0;
+  Vanes before{-1, -1.0}, after{-1, -1.0};
+  double seconds_barbs = 0.0, seconds_interpenetration = 0.0, seconds_measure = 0.0;
+
+  void add_to(FrameStats& st) const {
+    st.cvs_inside_skin_before = cvs_inside_skin_before;
+    st.cvs_inside_skin_after = cvs_inside_skin_after;
+    st.close_probes_before = close_probes_before;
+    st.close_probes_after = close_probes_after;
+    st.close_pairs_before = before.close_pairs;
+    st.skin_covered_before = before.covered;
+    st.close_pairs_after = after.close_pairs;
+    st.skin_covered_after = after.covered;
+    st.seconds_barbs = seconds_barbs;
+    st.seconds_interpenetration = seconds_interpenetration;
+    st.seconds_measure += seconds_measure;
+  }
+};
+
 }  // namespace
 
 class Generator::Frame {
@@ -630,6 +885,10 @@ class Generator::Frame {
   /// Every feather of the frame, groomed at every sample (on the simulated
   /// rachises when the groom simulates), so that solvers can see them all.
   Feathers groom(const Samples& samples) const;
+  /// Solves the feathers in place, each solver when the groom has it on:
+  /// the barb solver, interpenetration; with RibgenOptions::measure, the
+  /// measures on the vanes before and after.
+  Solved solve(const Samples& samples, Feathers& feathers) const;
 
  private:
   const Generator& g_;
@@ -683,6 +942,49 @@ Feathers Generator::Frame::groom(const Samples& samples) const {
   return feathers;
 }
 
+Solved Generator::Frame::solve(const Samples& samples, Feathers& feathers) const {
+  const SolverSettings& solvers = g_.groom_.solvers;
+  const bool measure = g_.options_.measure;
+  Stopwatch clock;
+  Solved out;
+  ScratchLease<KeptSkins> kept;
+  std::optional<BarbSolving> barbs;
+  FirstBarbs first;
+  if (solvers.barbs) {
+    std::vector<std::uint8_t> split;
+    for (std::size_t s = 0; s < feathers.size(); ++s)
+      split.insert(split.end(), feathers[s].size(), g_.systems_[s].patterns.empty() ? 0 : 1);
+    barbs.emplace(fit_skins(kept.get(), g_.skin_key_, mesh_, samples), solvers.skin_offset,
+                  std::move(split), solvers.interpenetration);
+    first = solve_control_barbs(feathers, *barbs, measure, solvers.interpenetration);
+    out.cvs_inside_skin_before = first.inside_before;
+  }
+  out.seconds_barbs = clock.lap();
+  Coverage skin;
+  if (measure) {
+    skin = coverage(mesh_, samples, barbs ? &kept.get().skins[0] : nullptr, g_.bare_vertices_,
+                    feathers);
+    out.before = vane_measures(feathers, skin);
+    out.seconds_measure += clock.lap();
+  }
+  Interpenetrated moves;
+  if (solvers.interpenetration) {
+    moves = interpenetrate(feathers, solvers, g_.layers_, barbs ? &*barbs : nullptr);
+    out.close_probes_before = moves.close_before;
+    out.close_probes_after = moves.close_after;
+    out.seconds_interpenetration = clock.lap();
+  }
+  if (barbs) {
+    out.cvs_inside_skin_after = solve_emitted_cvs(feathers, *barbs, first, moves.moved);
+    out.seconds_barbs += clock.lap();
+  }
+  if (measure) {
+    out.after = vane_measures(feathers, skin);
+    out.seconds_measure += clock.lap();
+  }
+  return out;
+}
+
 FrameStats Generator::write_frame(int frame) const {
   const auto start = std::chrono::steady_clock::now();
   // Seconds since `since`, and `since` moved to now.
@@ -716,205 +1018,18 @@ FrameStats Generator::write_frame(int frame) const {
   RibWriter callw(calls, options_.rib_format);
   ScratchLease<KeptText> kept_text;
   std::string& text = kept_text.get().group;
-  const SolverSettings& solvers = groom_.solvers;
   Feathers feathers = stages.groom(samples);
 
   st.seconds_groom = lap(clock);
 
   // How far rachis roots turned since the last frame (a measure).
   if (options_.measure) {
-    const Turns t = turns_since_last_frame(frame, feathers);
-    st.max_rachis_turn_deg = t.turn;
-    st.max_twist_deg = t.twist;
-    st.max_skin_turn_deg = t.skin_turn;
-    st.max_skin_twist_deg = t.skin_twist;
-    st.max_crease_turn_deg = t.crease;
-    st.max_crease_chord_turn_deg = t.crease_chord;
-    st.max_crease_chord_world_turn_deg = t.crease_chord_world;
-    st.creased = t.creased;
+    turns_since_last_frame(frame, feathers).add_to(st);
     st.seconds_measure += lap(clock);
   }
 
-  // The barb solver: control barbs outside the skin of their own sample.
-  ScratchLease<KeptSkins> kept;
-  std::vector<SkinQuery>& skins = kept.get().skins;
-  if (solvers.barbs) {
-    const bool refit = kept.get().key == skin_key_ && skins.size() == times.size();
-    kept.get().key = 0;  // none is usable until all are built or refit (either may throw)
-    if (!refit) skins.clear();
-    for (std::size_t k = 0; k < times.size(); ++k)
-      if (refit)
-        skins[k].refit(sample_points[k], sample_normals[k]);
-      else
-        skins.emplace_back(mesh, sample_points[k], sample_normals[k]);
-    kept.get().key = skin_key_;
-  }
-  // What the barb solver found of each feather (all systems in order) and
-  // sample, kept for interpenetration, which solves again every feather it
-  // moves: the CVs it left where they were are not queried again.
-  const bool memorize = solvers.barbs && solvers.interpenetration;
-  std::vector<BarbSolverMemo> memos;
-  if (memorize) {
-    std::size_t count = 0;
-    for (const auto& system_feathers : feathers) count += system_feathers.size();
-    memos.resize(count * times.size());
-  }
-  auto memo = [&](std::size_t feather, std::size_t k) {
-    return memorize ? &memos[feather * times.size() + k] : nullptr;
-  };
-  // Solves sample k of feather `index` (all systems in order) against that
-  // sample's skin, at the offset its rachis sets now.
-  auto solve_sample = [&](Feather& f, std::size_t index, std::size_t k) {
-    Feather one = f;
-    one.poses = {f.poses[k]};
-    const BarbSolverStats bs = solve_barbs(
-        one, skins[k], solvers.skin_offset * bezier_arc_length(f.poses[0].rachis), memo(index, k));
-    f.poses[k] = one.poses[0];
-    return bs;
-  };
-  // Whether system s's barbs reach the renderer split for its pattern.
-  auto split = [&](std::size_t s) { return !systems_[s].patterns.empty(); };
-  auto offset_of = [&](const Feather& f) {
-    return solvers.skin_offset * bezier_arc_length(f.poses[0].rachis);
-  };
-  // Every CV the DSO emits for the groomed feathers, inside the skin, then
-  // the control barbs solved.
-  std::size_t index = 0;
-  // Per feather (all systems in order), with interpenetration on: what its
-  // first emitted solve left inside, and whether interpenetration moved it
-  // since (one it did not move is as that solve left it: not solved again).
-  std::vector<std::size_t> left_inside;
-  std::vector<std::uint8_t> moved;
-  if (solvers.barbs && options_.measure) st.cvs_inside_skin_before = 0;
-  if (solvers.barbs)
-    for (std::size_t s = 0; s < feathers.size(); ++s)
-      for (Feather& f : feathers[s]) {
-        if (options_.measure)
-          st.cvs_inside_skin_before +=
-              (long long)count_emitted_inside(f, skins.data(), skins.size(), split(s));
-        for (std::size_t k = 0; k < f.poses.size(); ++k) solve_sample(f, index, k);
-        // Interpenetration starts from feathers out of the skin as the DSO
-        // grows them, so that its layers are not undone by the last word.
-        if (solvers.interpenetration)
-          left_inside.push_back(
-              solve_emitted(f, skins.data(), skins.size(), offset_of(f), split(s)).inside_after);
-        ++index;
-      }
-  st.seconds_barbs = lap(clock);
-  // The last word: every CV the DSO will emit at full detail, interpolated
-  // barbs included, outside the skin of its sample; what is left inside is
-  // counted.
-  auto emitted = [&] {
-    if (!solvers.barbs) return;
-    std::size_t i = 0;
-    for (std::size_t s = 0; s < feathers.size(); ++s)
-      for (Feather& f : feathers[s]) {
-        if (i < moved.size() && !moved[i]) {
-          st.cvs_inside_skin_after += left_inside[i++];
-          continue;
-        }
-        ++i;
-        const EmittedSolverStats es =
-            solve_emitted(f, skins.data(), skins.size(), offset_of(f), split(s));
-        st.cvs_inside_skin_after += es.inside_after;
-      }
-    st.seconds_barbs += lap(clock);
-  };
-
-  // Interpenetration, over the feathers of every system together.
-  if (!solvers.interpenetration && !options_.measure) emitted();
-  if (solvers.interpenetration || options_.measure) {
-    std::vector<Feather> all;
-    for (const auto& system_feathers : feathers)
-      all.insert(all.end(), system_feathers.begin(), system_feathers.end());
-    InterpenetrationOptions io = default_options(all);
-    // Per feather of `all`: its system's split (for the constrain below).
-    std::vector<std::uint8_t> splits;
-    for (std::size_t s = 0; s < feathers.size(); ++s)
-      splits.insert(splits.end(), feathers[s].size(), split(s) ? 1 : 0);
-    if (solvers.interpenetration) moved.assign(all.size(), 0);
-    if (solvers.interpenetration_gap > 0.0f) io.gap = solvers.interpenetration_gap;
-    io.iterations = solvers.interpenetration_iterations;
-    io.sheet_barbs = solvers.interpenetration_sheet_barbs;
-    io.layers = layers_;
-    io.max_lift = solvers.interpenetration_max_lift;
-    io.max_barb_turn = solvers.interpenetration_max_barb_turn;
-    // The barb solver after every round's moves: a barb turned into the skin
-    // comes back out, and the next round lifts the one on top instead.
-    if (solvers.barbs)
-      io.constrain = [&](Feather& f, std::size_t k) {
-        const std::size_t i = std::size_t(&f - all.data());
-        moved[i] = 1;
-        solve_sample(f, i, k);
-        solve_emitted(f, skins.data(), skins.size(), offset_of(f), splits[i] != 0, int(k),
-                      io.sheet_barbs);
-      };
-    lap(clock);
-    // The measures on the vanes: close pairs, and the skin's vertices that
-    // a vane covers within the longest rachis.
-    float longest = 0.0f;
-    if (options_.measure)
-      for (const Feather& f : all)
-        if (!f.poses.empty())
-          longest = std::max(longest, glm::length(f.poses[0].rachis[3] - f.poses[0].rachis[0]));
-    // The skin that the coverage measure counts: its vertices that are not
-    // bare and not inside the skin (buried in another shell of it, as where
-    // a wing's root sinks into the body), at the first sample.
-    std::vector<glm::vec3> seen_points, seen_normals;
-    if (options_.measure) {
-      std::optional<SkinQuery> own;
-      const SkinQuery* skin = skins.empty() ? nullptr : &skins[0];
-      if (!skin) skin = &own.emplace(mesh, sample_points[0], sample_normals[0]);
-      for (std::size_t i = 0; i < sample_points[0].size(); ++i) {
-        if (i < bare_vertices_.size() && bare_vertices_[i]) continue;
-        if (skin->inside(sample_points[0][i])) continue;
-        seen_points.push_back(sample_points[0][i]);
-        seen_normals.push_back(sample_normals[0][i]);
-      }
-    }
-    auto measure = [&](const std::vector<Feather>& v, long long& pairs, double& covered) {
-      const VaneMeasures m = measure_vanes(v, seen_points, seen_normals, longest);
-      pairs = (long long)m.close_pairs;
-      covered = seen_points.empty() ? 0.0 : double(m.covered) / double(seen_points.size());
-    };
-    if (options_.measure) {
-      measure(all, st.close_pairs_before, st.skin_covered_before);
-      st.seconds_measure += lap(clock);
-    }
-    if (solvers.interpenetration) {
-      std::vector<Feather> before_ip = all;
-      const InterpenetrationStats is = resolve_interpenetration(all, io);
-      if (const char* dump = std::getenv("LIFTDUMP")) {
-        FILE* fp = std::fopen(dump, "w");
-        for (std::size_t q = 0; q < all.size(); ++q) {
-          const FeatherPose& a = before_ip[q].poses[0]; const FeatherPose& b = all[q].poses[0];
-          const float len = glm::length(a.rachis[3] - a.rachis[0]);
-          const float lift = glm::dot(b.rachis[3] - a.rachis[3], a.skin_normal) / len;
-          float turn = 0.0f;
-          for (int sd = 0; sd < 2; ++sd) for (int k = 0; k < all[q].params[sd].count; ++k) {
-            const glm::vec3 da = glm::normalize(a.barbs[sd][k][3] - a.barbs[sd][k][0]), db = glm::normalize(b.barbs[sd][k][3] - b.barbs[sd][k][0]);
-            turn = std::max(turn, std::acos(std::clamp(glm::dot(da, db), -1.0f, 1.0f)) * 57.29578f);
-          }
-          std::fprintf(fp, "%zu %g %g %g %g %g\n", q, a.rachis[0].x, a.rachis[0].y, a.rachis[0].z, lift, turn);
-        }
-        std::fclose(fp);
-      }
-      st.close_probes_before = is.close_before;
-      st.close_probes_after = is.close_after;
-      std::size_t i = 0;
-      for (auto& system_feathers : feathers)
-        for (Feather& f : system_feathers) f = std::move(all[i++]);
-      st.seconds_interpenetration = lap(clock);
-    }
-    emitted();
-    if (options_.measure) {
-      all.clear();
-      for (const auto& system_feathers : feathers)
-        all.insert(all.end(), system_feathers.begin(), system_feathers.end());
-      measure(all, st.close_pairs_after, st.skin_covered_after);
-      st.seconds_measure += lap(clock);
-    }
-  }
+  stages.solve(samples, feathers).add_to(st);
+  lap(clock);
 
   for (const System& sys : systems_) {
     const FeatherSystem& fs = *sys.groom;

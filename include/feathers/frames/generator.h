@@ -208,6 +208,8 @@ class Generator {
     double turn = 0.0, twist = 0.0, crease = 0.0, crease_chord = 0.0, crease_chord_world = 0.0;
     double skin_turn = 0.0, skin_twist = 0.0;  ///< the turn and twist beyond the skin around
     std::size_t creased = 0;
+    /// Into FrameStats' max_*_deg and creased.
+    void add_to(FrameStats& st) const;
   };
   Turns turns_since_last_frame(int frame, const std::vector<std::vector<Feather>>& feathers) const;
   /// The skin frame of follicle n (systems in order) on a shape of the
