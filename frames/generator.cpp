@@ -546,6 +546,8 @@ Generator::Turns Generator::turns_since_last_frame(
   return turns;
 }
 
+// The stages of a frame (Generator::Frame) and what they pass on.
+
 namespace {
 
 /// Seconds between laps of a frame's stages.
@@ -588,7 +590,8 @@ class SimulatedRachises {
     const double t = double(frame_) + double(offset);
     int f0 = int(std::floor(t));
     float a = float(t - double(f0));
-    if (a > 0.0f && !std::filesystem::exists(generator_.state_file(f0))) {  // before the simulation began
+    // Before the simulation began: its first state.
+    if (a > 0.0f && !std::filesystem::exists(generator_.state_file(f0))) {
       ++f0;
       a = 0.0f;
     }
@@ -666,15 +669,16 @@ class BarbSolving {
   void solve_sample(Feather& f, std::size_t i, std::size_t k) {
     Feather one = f;
     one.poses = {f.poses[k]};
-    solve_barbs(one, skins_[k], offset(f), memos_.empty() ? nullptr : &memos_[i * skins_.size() + k]);
+    solve_barbs(one, skins_[k], offset(f),
+                memos_.empty() ? nullptr : &memos_[i * skins_.size() + k]);
     f.poses[k] = one.poses[0];
   }
 
   /// Every CV the DSO emits of feather i (of sample `only`, or of all) out
   /// of the skin (feathers::solve_emitted); returns the CVs left inside.
   std::size_t solve_emitted(Feather& f, std::size_t i, int only = -1, int sparse = 0) const {
-    return feathers::solve_emitted(f, skins_.data(), skins_.size(), offset(f), split_[i] != 0,
-                                   only, sparse)
+    return feathers::solve_emitted(f, skins_.data(), skins_.size(), offset(f), split_[i] != 0, only,
+                                   sparse)
         .inside_after;
   }
 
@@ -751,16 +755,21 @@ std::vector<Feather> all_feathers(const Feathers& feathers) {
 void dump_lifts(const std::vector<Feather>& before, const std::vector<Feather>& after,
                 const char* dump) {
   FILE* fp = std::fopen(dump, "w");
+  if (!fp) return;
   for (std::size_t q = 0; q < after.size(); ++q) {
-    const FeatherPose& a = before[q].poses[0]; const FeatherPose& b = after[q].poses[0];
+    const FeatherPose& a = before[q].poses[0];
+    const FeatherPose& b = after[q].poses[0];
     const float len = glm::length(a.rachis[3] - a.rachis[0]);
     const float lift = glm::dot(b.rachis[3] - a.rachis[3], a.skin_normal) / len;
     float turn = 0.0f;
-    for (int sd = 0; sd < 2; ++sd) for (int k = 0; k < after[q].params[sd].count; ++k) {
-      const glm::vec3 da = glm::normalize(a.barbs[sd][k][3] - a.barbs[sd][k][0]), db = glm::normalize(b.barbs[sd][k][3] - b.barbs[sd][k][0]);
-      turn = std::max(turn, std::acos(std::clamp(glm::dot(da, db), -1.0f, 1.0f)) * 57.29578f);
-    }
-    std::fprintf(fp, "%zu %g %g %g %g %g\n", q, a.rachis[0].x, a.rachis[0].y, a.rachis[0].z, lift, turn);
+    for (int sd = 0; sd < 2; ++sd)
+      for (int k = 0; k < after[q].params[sd].count; ++k) {
+        const glm::vec3 da = glm::normalize(a.barbs[sd][k][3] - a.barbs[sd][k][0]),
+                        db = glm::normalize(b.barbs[sd][k][3] - b.barbs[sd][k][0]);
+        turn = std::max(turn, std::acos(std::clamp(glm::dot(da, db), -1.0f, 1.0f)) * 57.29578f);
+      }
+    std::fprintf(fp, "%zu %g %g %g %g %g\n", q, a.rachis[0].x, a.rachis[0].y, a.rachis[0].z, lift,
+                 turn);
   }
   std::fclose(fp);
 }
@@ -872,12 +881,48 @@ struct Solved {
   }
 };
 
+/// One spatial group of a system's feathers, in batches: each batch one
+/// procedural call, of at most the groom's feathers_per_procedural
+/// feathers, naming only the pattern variations its feathers use.
+struct Group {
+  const FeatherSystem* system = nullptr;
+  int system_index = 0;
+  std::size_t index = 0;  ///< of the group in its system
+  std::vector<FeatherSet> batches;
+};
+
+/// A frame's groups, systems in order, and the feathers in them.
+struct Grouped {
+  std::vector<Group> groups;
+  std::size_t feathers = 0;  ///< feathers in the batches
+  std::size_t skipped = 0;   ///< feathers refused (validate): in none
+};
+
+/// A frame's archives as written: the DelayedReadArchive call of each (but
+/// of a group with nothing in it) and what they hold.
+struct Archives {
+  std::string calls;  ///< RIB text
+  Bounds bound;       ///< of every feather, every sample
+  std::size_t procedurals = 0, groups = 0, bytes = 0;
+};
+
+/// A file of the frame as written.
+struct Written {
+  std::string path;
+  std::size_t bytes = 0;
+};
+
 }  // namespace
 
 class Generator::Frame {
  public:
   Frame(const Generator& generator, int frame)
-      : g_(generator), frame_(frame), mesh_(generator.cache_->rest()) {}
+      : g_(generator),
+        frame_(frame),
+        mesh_(generator.cache_->rest()),
+        stem_(generator.groom_.name + "." + frame_digits(frame)),
+        mode_(shading_mode(generator.groom_, generator.options_)),
+        maps_(shadow_maps(generator.groom_, generator.options_, frame)) {}
 
   /// The skin at the frame's motion samples, spread evenly over the groom's
   /// shutter.
@@ -889,11 +934,40 @@ class Generator::Frame {
   /// the barb solver, interpenetration; with RibgenOptions::measure, the
   /// measures on the vanes before and after.
   Solved solve(const Samples& samples, Feathers& feathers) const;
+  /// The feathers into their systems' spatial groups, and each group into
+  /// batches; a feather that validate() refuses is skipped.
+  Grouped group(Feathers&& feathers, const Samples& samples) const;
+  /// Writes each group's archive (text: scratch for it) and makes the calls
+  /// that open them.
+  Archives write_archives(const Grouped& grouped, std::string& text) const;
+  /// Writes NAME.####.rib (text: scratch for it): the frame header, or the
+  /// groom's header RIB, the skin and the calls; with archives_only,
+  /// NAME.####.feathers.rib, the calls alone.
+  Written write_main(const Samples& samples, const Archives& archives, std::size_t feathers,
+                     std::string& text) const;
+  /// Writes the shadow passes, if any; returns the bytes written.
+  std::size_t write_shadows(const Samples& samples, const Archives& archives) const;
+  /// Writes NAME.####.baked.rib, the main file with every procedural
+  /// expanded; returns the bytes written.
+  std::size_t bake(const std::string& main_path) const;
 
  private:
+  /// One group's archive text: its feathers' shading binding and a
+  /// procedural call per batch; returns the group's bound.
+  Bounds encode(const Group& group, std::string& text) const;
+  /// Before WorldBegin: the image, the camera and the shutter; then the lights.
+  void write_header(RibWriter& rib, const Samples& samples) const;
+  /// The skin at every sample, with its st when the mesh has UVs.
+  void write_skin(RibWriter& rib, const Samples& samples) const;
+
   const Generator& g_;
   const int frame_;
   const Mesh& mesh_;
+  const std::string stem_;  ///< NAME.####
+  /// Shading (shading_passes.h): the binding in each archive, the lights and
+  /// the shadow passes, whose camera is fitted to everything the frame holds.
+  const ShadingMode mode_;
+  const std::vector<ShadowMap> maps_;
 };
 
 Samples Generator::Frame::sample_skin() const {
@@ -985,221 +1059,250 @@ Solved Generator::Frame::solve(const Samples& samples, Feathers& feathers) const
   return out;
 }
 
-FrameStats Generator::write_frame(int frame) const {
-  const auto start = std::chrono::steady_clock::now();
-  // Seconds since `since`, and `since` moved to now.
-  auto lap = [](std::chrono::steady_clock::time_point& since) {
-    const auto now = std::chrono::steady_clock::now();
-    const double s = std::chrono::duration<double>(now - since).count();
-    since = now;
-    return s;
-  };
-  auto clock = start;
-  FrameStats st;
-  st.frame = frame;
-  const Mesh& mesh = cache_->rest();
-  const Frame stages(*this, frame);
-  const Samples samples = stages.sample_skin();
-  const std::vector<float>& times = samples.times;
-  const std::vector<std::vector<glm::vec3>>& sample_points = samples.points;
-  const std::vector<std::vector<glm::vec3>>& sample_normals = samples.normals;
-  const std::string stem = groom_.name + "." + frame_digits(frame);
-  std::string error;
-  // Shading (shading_passes.h): the binding in each archive, the lights and
-  // the shadow passes, whose camera is fitted to everything the frame holds.
-  const ShadingMode mode = shading_mode(groom_, options_);
-  const std::vector<ShadowMap> maps = shadow_maps(groom_, options_, frame);
-  Bounds scene_bound;
-  for (const auto& points : sample_points)
-    for (const glm::vec3& p : points) scene_bound.add(p);
-
-  // The archives, one per group, and the calls that open them.
-  std::string calls;
-  RibWriter callw(calls, options_.rib_format);
-  ScratchLease<KeptText> kept_text;
-  std::string& text = kept_text.get().group;
-  Feathers feathers = stages.groom(samples);
-
-  st.seconds_groom = lap(clock);
-
-  // How far rachis roots turned since the last frame (a measure).
-  if (options_.measure) {
-    turns_since_last_frame(frame, feathers).add_to(st);
-    st.seconds_measure += lap(clock);
-  }
-
-  stages.solve(samples, feathers).add_to(st);
-  lap(clock);
-
-  for (const System& sys : systems_) {
+Grouped Generator::Frame::group(Feathers&& feathers, const Samples& samples) const {
+  Grouped out;
+  for (const System& sys : g_.systems_) {
     const FeatherSystem& fs = *sys.groom;
     for (std::size_t g = 0; g < sys.groups.size(); ++g) {
-      text.clear();
-      Bounds group_bound;
-      {
-        RibWriter rib(text, options_.rib_format);
-        rib.header();
-        rib.comment("feathers of system \"" + fs.name + "\", group " + std::to_string(g) +
-                    ", frame " + std::to_string(frame));
-        const bool bound_shading = write_feather_binding(rib, groom_, fs, mode);
+      Group group;
+      group.system = &fs;
+      group.system_index = sys.index;
+      group.index = g;
+      auto batch = [&] {
         FeatherSet set;
-        set.times = times;
+        set.times = samples.times;
         set.ribbons = fs.ribbons;
         set.lod = fs.lod;
-        std::vector<int> pattern_slot(sys.patterns.size(), -1);  // per variation: its index in set.patterns
-        auto flush = [&] {
-          if (set.feathers.empty()) return;
-          const Bounds b = set_bound(set);
-          group_bound.add(b);
-          write_procedural_call(rib, options_, encode_payload(set), b);
-          ++st.procedurals;
-          set.feathers.clear();
-          set.patterns.clear();
-          std::fill(pattern_slot.begin(), pattern_slot.end(), -1);
-        };
-        for (int fi : sys.groups[g]) {
-          Feather& f = feathers[std::size_t(sys.index)][std::size_t(fi)];
-          if (!validate(f, int(times.size())).empty()) {
-            ++st.skipped;
-            continue;
-          }
-          // The payload names only the variations its feathers use.
-          if (!sys.patterns.empty()) {
-            int& slot = pattern_slot[std::size_t(pattern_variation(f.id, sys.patterns.size()))];
-            if (slot < 0) {
-              slot = int(set.patterns.size());
-              set.patterns.push_back(
-                  sys.patterns[std::size_t(pattern_variation(f.id, sys.patterns.size()))]);
-            }
-            f.pattern = slot;
-          }
-          set.feathers.push_back(std::move(f));
-          ++st.feathers;
-          if (int(set.feathers.size()) >= groom_.feathers_per_procedural) flush();
+        return set;
+      };
+      FeatherSet set = batch();
+      // Per variation: its index in set.patterns.
+      std::vector<int> pattern_slot(sys.patterns.size(), -1);
+      auto flush = [&] {
+        if (set.feathers.empty()) return;
+        group.batches.push_back(std::move(set));
+        set = batch();
+        std::fill(pattern_slot.begin(), pattern_slot.end(), -1);
+      };
+      for (int fi : sys.groups[g]) {
+        Feather& f = feathers[std::size_t(sys.index)][std::size_t(fi)];
+        if (!validate(f, int(samples.times.size())).empty()) {
+          ++out.skipped;
+          continue;
         }
-        flush();
-        if (bound_shading) rib.request("AttributeEnd");
+        // The payload names only the variations its feathers use.
+        if (!sys.patterns.empty()) {
+          const std::size_t variation = std::size_t(pattern_variation(f.id, sys.patterns.size()));
+          int& slot = pattern_slot[variation];
+          if (slot < 0) {
+            slot = int(set.patterns.size());
+            set.patterns.push_back(sys.patterns[variation]);
+          }
+          f.pattern = slot;
+        }
+        set.feathers.push_back(std::move(f));
+        ++out.feathers;
+        if (int(set.feathers.size()) >= g_.groom_.feathers_per_procedural) flush();
       }
-      if (group_bound.empty()) continue;
-      scene_bound.add(group_bound);
-      const std::string archive = stem + "." + std::to_string(sys.index) + "_" + std::to_string(g) + ".rib";
-      std::size_t bytes = 0;
-      if (!write_rib_file(options_.out_dir + "/" + archive, text, options_.rib_compression, bytes,
-                          error))
-        throw InputError(error);
-      st.bytes += bytes;
-      // A studio scene that reads the calls sets no search path of ours: name
-      // the archive absolutely there.
-      const std::string where =
-          options_.archives_only ? absolute(options_.out_dir) + "/" + archive : archive;
-      const char* name[1] = {where.c_str()};
-      callw.request("Procedural").str("DelayedReadArchive").strings(name, 1);
-      write_bound(callw, group_bound);
-      ++st.groups;
+      flush();
+      out.groups.push_back(std::move(group));
     }
   }
-  callw.finish();
+  return out;
+}
 
-  std::string& out = kept_text.get().main;
-  out.clear();
+Bounds Generator::Frame::encode(const Group& group, std::string& text) const {
+  const FeatherSystem& fs = *group.system;
+  Bounds bound;
+  RibWriter rib(text, g_.options_.rib_format);
+  rib.header();
+  rib.comment("feathers of system \"" + fs.name + "\", group " + std::to_string(group.index) +
+              ", frame " + std::to_string(frame_));
+  const bool bound_shading = write_feather_binding(rib, g_.groom_, fs, mode_);
+  for (const FeatherSet& set : group.batches) {
+    const Bounds b = set_bound(set);
+    bound.add(b);
+    write_procedural_call(rib, g_.options_, encode_payload(set), b);
+  }
+  if (bound_shading) rib.request("AttributeEnd");
+  return bound;
+}
+
+Archives Generator::Frame::write_archives(const Grouped& grouped, std::string& text) const {
+  const RibgenOptions& options = g_.options_;
+  Archives out;
+  RibWriter calls(out.calls, options.rib_format);
+  for (const Group& group : grouped.groups) {
+    text.clear();
+    const Bounds bound = encode(group, text);
+    out.procedurals += group.batches.size();
+    if (bound.empty()) continue;
+    out.bound.add(bound);
+    const std::string archive = stem_ + "." + std::to_string(group.system_index) + "_" +
+                                std::to_string(group.index) + ".rib";
+    std::size_t bytes = 0;
+    std::string error;
+    if (!write_rib_file(options.out_dir + "/" + archive, text, options.rib_compression, bytes,
+                        error))
+      throw InputError(error);
+    out.bytes += bytes;
+    // A studio scene that reads the calls sets no search path of ours: name
+    // the archive absolutely there.
+    const std::string where =
+        options.archives_only ? absolute(options.out_dir) + "/" + archive : archive;
+    const char* name[1] = {where.c_str()};
+    calls.request("Procedural").str("DelayedReadArchive").strings(name, 1);
+    write_bound(calls, bound);
+    ++out.groups;
+  }
+  calls.finish();
+  return out;
+}
+
+void Generator::Frame::write_header(RibWriter& rib, const Samples& samples) const {
+  const Groom& groom = g_.groom_;
+  write_display(rib, groom, frame_);
+  rib.request("Format").num(groom.width).num(groom.height).num(groom.pixel_aspect);
+  rib.request("PixelSamples").num(float(groom.pixel_samples)).num(float(groom.pixel_samples));
+  rib.request("ShadingRate").num(groom.shading_rate);
+  if (samples.times.size() > 1)
+    rib.request("Shutter").num(samples.times.front()).num(samples.times.back());
+  write_render_options(rib, mode_);
+  rib.request("Projection").str("perspective").str("fov").floats(&groom.fov, 1);
+  write_camera(rib, groom);
+  rib.request("WorldBegin");
+  write_lights(rib, groom, mode_, maps_);
+}
+
+void Generator::Frame::write_skin(RibWriter& rib, const Samples& samples) const {
+  const std::vector<float>& times = samples.times;
+  rib.request("AttributeBegin");
+  rib.comment("the skin");
+  rib.request("Color");
+  write_vec(rib, g_.groom_.skin_color);
+  write_skin_binding(rib, g_.groom_, mode_);
+  std::vector<float> st_values;
+  if (mesh_.has_uvs() && mesh_.polygon_uvs.size() == mesh_.polygon_vertices.size()) {
+    // RenderMan's t runs down the texture: t = 1 - v.
+    for (int ui : mesh_.polygon_uvs) {
+      const glm::vec2 uv = mesh_.uvs[std::size_t(ui)];
+      st_values.insert(st_values.end(), {uv.x, 1.0f - uv.y});
+    }
+  }
+  if (times.size() > 1) rib.request("MotionBegin").floats(times.data(), times.size());
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    std::vector<float> P, N;
+    for (const auto& p : samples.points[k]) P.insert(P.end(), {p.x, p.y, p.z});
+    for (const auto& n : samples.normals[k]) N.insert(N.end(), {n.x, n.y, n.z});
+    rib.request("PointsPolygons").ints(mesh_.polygon_sizes.data(), mesh_.polygon_sizes.size());
+    rib.ints(mesh_.polygon_vertices.data(), mesh_.polygon_vertices.size());
+    rib.str("P").floats(P.data(), P.size());
+    rib.str("varying normal N").floats(N.data(), N.size());
+    if (!st_values.empty())
+      rib.str("facevarying float[2] st").floats(st_values.data(), st_values.size());
+  }
+  if (times.size() > 1) rib.request("MotionEnd");
+  rib.request("AttributeEnd");
+}
+
+Written Generator::Frame::write_main(const Samples& samples, const Archives& archives,
+                                     std::size_t feathers, std::string& text) const {
+  const Groom& groom = g_.groom_;
+  const RibgenOptions& options = g_.options_;
+  text.clear();
   {
-    RibWriter rib(out, options_.rib_format);
+    RibWriter rib(text, options.rib_format);
     rib.header();
-    rib.comment(groom_.name + " frame " + std::to_string(frame) + ": " +
-                std::to_string(st.feathers) + " feathers in " + std::to_string(st.groups) +
-                " groups");
-    if (options_.archives_only) {
-      rib.verbatim(calls);
+    rib.comment(groom.name + " frame " + std::to_string(frame_) + ": " + std::to_string(feathers) +
+                " feathers in " + std::to_string(archives.groups) + " groups");
+    if (options.archives_only) {
+      rib.verbatim(archives.calls);
     } else {
-      write_frame_begin(rib, options_, frame);
-      if (!groom_.header.empty()) {
+      write_frame_begin(rib, options, frame_);
+      if (!groom.header.empty()) {
         std::string header;
         std::string why;
-        if (!read_file(groom_.header, header, &why))
-          throw InputError(groom_.path + ": header: cannot read " + groom_.header + ": " + why);
+        if (!read_file(groom.header, header, &why))
+          throw InputError(groom.path + ": header: cannot read " + groom.header + ": " + why);
         rib.verbatim(header);
       } else {
-        write_display(rib, groom_, frame);
-        rib.request("Format").num(groom_.width).num(groom_.height).num(groom_.pixel_aspect);
-        rib.request("PixelSamples").num(float(groom_.pixel_samples)).num(float(groom_.pixel_samples));
-        rib.request("ShadingRate").num(groom_.shading_rate);
-        if (times.size() > 1) rib.request("Shutter").num(times.front()).num(times.back());
-        write_render_options(rib, mode);
-        rib.request("Projection").str("perspective").str("fov").floats(&groom_.fov, 1);
-        write_camera(rib, groom_);
-        rib.request("WorldBegin");
-        write_lights(rib, groom_, mode, maps);
+        write_header(rib, samples);
       }
-      if (groom_.skin) {
-        rib.request("AttributeBegin");
-        rib.comment("the skin");
-        rib.request("Color");
-        write_vec(rib, groom_.skin_color);
-        write_skin_binding(rib, groom_, mode);
-        std::vector<float> st_values;
-        if (mesh.has_uvs() && mesh.polygon_uvs.size() == mesh.polygon_vertices.size()) {
-          // RenderMan's t runs down the texture: t = 1 - v.
-          for (int ui : mesh.polygon_uvs) {
-            const glm::vec2 uv = mesh.uvs[std::size_t(ui)];
-            st_values.insert(st_values.end(), {uv.x, 1.0f - uv.y});
-          }
-        }
-        if (times.size() > 1) rib.request("MotionBegin").floats(times.data(), times.size());
-        for (std::size_t k = 0; k < times.size(); ++k) {
-          std::vector<float> P, N;
-          for (const auto& p : sample_points[k]) P.insert(P.end(), {p.x, p.y, p.z});
-          for (const auto& n : sample_normals[k]) N.insert(N.end(), {n.x, n.y, n.z});
-          rib.request("PointsPolygons").ints(mesh.polygon_sizes.data(), mesh.polygon_sizes.size());
-          rib.ints(mesh.polygon_vertices.data(), mesh.polygon_vertices.size());
-          rib.str("P").floats(P.data(), P.size());
-          rib.str("varying normal N").floats(N.data(), N.size());
-          if (!st_values.empty())
-            rib.str("facevarying float[2] st").floats(st_values.data(), st_values.size());
-        }
-        if (times.size() > 1) rib.request("MotionEnd");
-        rib.request("AttributeEnd");
-      }
+      if (groom.skin) write_skin(rib, samples);
       rib.request("AttributeBegin");
       rib.comment("the feathers");  // each archive binds its system's shading
-      rib.splice(calls);
+      rib.splice(archives.calls);
       rib.request("AttributeEnd");
       rib.request("WorldEnd");
       rib.request("FrameEnd");
     }
   }
-  const std::string main_name = options_.archives_only ? stem + ".feathers.rib" : stem + ".rib";
-  const std::string main_path = options_.out_dir + "/" + main_name;
-  std::size_t bytes = 0;
-  if (!write_rib_file(main_path, out, options_.rib_compression, bytes, error))
+  Written out;
+  out.path = options.out_dir + "/" + stem_ + (options.archives_only ? ".feathers.rib" : ".rib");
+  std::string error;
+  if (!write_rib_file(out.path, text, options.rib_compression, out.bytes, error))
     throw InputError(error);
-  st.bytes += bytes;
-  if (!maps.empty()) {
-    ShadowScene scene;
-    scene.mesh = &mesh;
-    if (groom_.skin) scene.skin_points = &sample_points[0];
-    scene.calls = calls;
-    scene.bound = scene_bound;
-    st.bytes += write_shadow_passes(groom_, options_, frame, maps, scene);
-  }
+  return out;
+}
 
-  if (options_.bake && !options_.archives_only) {
-    BakeOptions bo;
-    bo.procedural_path = options_.bake_procedural_path;
-    bo.archive_path = options_.out_dir;
-    bo.format = options_.rib_format;
-    std::string baked;
-    BakeStats bs;
-    if (!bake_rib(main_path, bo, baked, bs, error)) throw InputError(error);
-    if (bs.procedurals_kept || bs.procedurals_failed || bs.outside_bound)
-      throw InputError(main_path + ": baking failed: " +
-                       (bs.warnings.empty() ? std::string("see messages") : bs.warnings.front()));
-    const std::string baked_path = options_.out_dir + "/" + stem + ".baked.rib";
-    std::size_t baked_bytes = 0;
-    if (!write_rib_file(baked_path, baked, options_.rib_compression, baked_bytes, error))
-      throw InputError(error);
-    st.bytes += baked_bytes;
+std::size_t Generator::Frame::write_shadows(const Samples& samples,
+                                            const Archives& archives) const {
+  if (maps_.empty()) return 0;
+  ShadowScene scene;
+  scene.mesh = &mesh_;
+  if (g_.groom_.skin) scene.skin_points = &samples.points[0];
+  scene.calls = archives.calls;
+  for (const std::vector<glm::vec3>& points : samples.points)
+    for (const glm::vec3& p : points) scene.bound.add(p);
+  scene.bound.add(archives.bound);
+  return write_shadow_passes(g_.groom_, g_.options_, frame_, maps_, scene);
+}
+
+std::size_t Generator::Frame::bake(const std::string& main_path) const {
+  const RibgenOptions& options = g_.options_;
+  BakeOptions bo;
+  bo.procedural_path = options.bake_procedural_path;
+  bo.archive_path = options.out_dir;
+  bo.format = options.rib_format;
+  std::string baked, error;
+  BakeStats bs;
+  if (!bake_rib(main_path, bo, baked, bs, error)) throw InputError(error);
+  if (bs.procedurals_kept || bs.procedurals_failed || bs.outside_bound)
+    throw InputError(main_path + ": baking failed: " +
+                     (bs.warnings.empty() ? std::string("see messages") : bs.warnings.front()));
+  std::size_t bytes = 0;
+  if (!write_rib_file(options.out_dir + "/" + stem_ + ".baked.rib", baked, options.rib_compression,
+                      bytes, error))
+    throw InputError(error);
+  return bytes;
+}
+
+FrameStats Generator::write_frame(int frame) const {
+  Stopwatch clock;
+  FrameStats st;
+  st.frame = frame;
+  const Frame stages(*this, frame);
+  const Samples samples = stages.sample_skin();
+  Feathers feathers = stages.groom(samples);
+  st.seconds_groom = clock.lap();
+  if (options_.measure) {  // how far rachis roots turned since the last frame
+    turns_since_last_frame(frame, feathers).add_to(st);
+    st.seconds_measure += clock.lap();
   }
-  st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  stages.solve(samples, feathers).add_to(st);
+  const Grouped grouped = stages.group(std::move(feathers), samples);
+  st.feathers = grouped.feathers;
+  st.skipped = grouped.skipped;
+  ScratchLease<KeptText> text;
+  const Archives archives = stages.write_archives(grouped, text.get().group);
+  st.procedurals = archives.procedurals;
+  st.groups = archives.groups;
+  st.bytes = archives.bytes;
+  const Written main = stages.write_main(samples, archives, st.feathers, text.get().main);
+  st.bytes += main.bytes;
+  st.bytes += stages.write_shadows(samples, archives);
+  if (options_.bake && !options_.archives_only) st.bytes += stages.bake(main.path);
+  st.seconds = clock.total();
   return st;
 }
 
