@@ -1,5 +1,7 @@
 #include "feathers/frames/generator.h"
 
+#include "frame_rib.h"
+
 #include "feathers/core/expand.h"
 #include "feathers/core/hash.h"
 #include "feathers/core/payload.h"
@@ -200,11 +202,6 @@ void write_procedural_call(RibWriter& rib, const RibgenOptions& options, const s
   }
 }
 
-void write_vec(RibWriter& rib, const glm::vec3& v) {
-  const float a[3] = {v.x, v.y, v.z};
-  rib.floats(a, 3);
-}
-
 /// World-to-camera for RenderMan's left-handed camera space (x right, y up,
 /// z forward), as the row-vector matrix Transform takes.
 void write_camera(RibWriter& rib, const Groom& g) {
@@ -212,10 +209,7 @@ void write_camera(RibWriter& rib, const Groom& g) {
   glm::vec3 r = glm::cross(g.camera_up, f);
   r = glm::dot(r, r) > 1e-12f ? glm::normalize(r) : any_perpendicular(f);
   const glm::vec3 u = glm::cross(f, r);
-  const glm::vec3& p = g.camera_position;
-  const float m[16] = {r.x, u.x, f.x, 0, r.y, u.y, f.y, 0, r.z, u.z, f.z, 0,
-                       -glm::dot(r, p), -glm::dot(u, p), -glm::dot(f, p), 1};
-  rib.request("Transform").floats(m, 16);
+  write_world_to_camera(rib, g.camera_position, r, u, f);
 }
 
 /// The beauty image, per RISpec 3.2: Display name type mode; Quantize
@@ -442,6 +436,17 @@ std::string Generator::frame_file(int frame) const {
   return options_.out_dir + "/" + groom_.name + "." + frame_digits(frame) + ".rib";
 }
 
+void Generator::Turns::add_to(FrameStats& st) const {
+  st.max_rachis_turn_deg = turn;
+  st.max_twist_deg = twist;
+  st.max_skin_turn_deg = skin_turn;
+  st.max_skin_twist_deg = skin_twist;
+  st.max_crease_turn_deg = crease;
+  st.max_crease_chord_turn_deg = crease_chord;
+  st.max_crease_chord_world_turn_deg = crease_chord_world;
+  st.creased = creased;
+}
+
 Generator::Turns Generator::turns_since_last_frame(
     int frame, const std::vector<std::vector<Feather>>& feathers) const {
   const Mesh& mesh = cache_->rest();
@@ -541,99 +546,464 @@ Generator::Turns Generator::turns_since_last_frame(
   return turns;
 }
 
-FrameStats Generator::write_frame(int frame) const {
-  const auto start = std::chrono::steady_clock::now();
-  // Seconds since `since`, and `since` moved to now.
-  auto lap = [](std::chrono::steady_clock::time_point& since) {
-    const auto now = std::chrono::steady_clock::now();
-    const double s = std::chrono::duration<double>(now - since).count();
-    since = now;
-    return s;
-  };
-  auto clock = start;
-  FrameStats st;
-  st.frame = frame;
-  const Mesh& mesh = cache_->rest();
-  // The skin at each motion sample (one without motion blur).
-  std::vector<float> times{0.0f};
-  if (groom_.motion_blur()) {
-    times.clear();
-    const int n = groom_.motion_samples;
-    for (int k = 0; k < n; ++k)
-      times.push_back(groom_.shutter_open +
-                      (groom_.shutter_close - groom_.shutter_open) * float(k) / float(n - 1));
-  }
-  std::vector<std::vector<glm::vec3>> sample_points, sample_normals;
-  for (float t : times) {
-    sample_points.push_back(positions_at(frame, t));
-    sample_normals.push_back(vertex_normals(mesh, sample_points.back()));
-  }
-  const std::string stem = groom_.name + "." + frame_digits(frame);
-  std::string error;
-  // Shading (shading_passes.h): the binding in each archive, the lights and
-  // the shadow passes, whose camera is fitted to everything the frame holds.
-  const ShadingMode mode = shading_mode(groom_, options_);
-  const std::vector<ShadowMap> maps = shadow_maps(groom_, options_, frame);
-  Bounds scene_bound;
-  for (const auto& points : sample_points)
-    for (const glm::vec3& p : points) scene_bound.add(p);
+// The stages of a frame (Generator::Frame) and what they pass on.
 
-  // The archives, one per group, and the calls that open them.
-  std::string calls;
-  RibWriter callw(calls, options_.rib_format);
-  ScratchLease<KeptText> kept_text;
-  std::string& text = kept_text.get().group;
-  // The simulated rachises: those of the frame's state, and between frames
-  // (motion samples) interpolated between the states around them.
-  const SolverSettings& solvers = groom_.solvers;
-  std::map<int, RachisDynamics> states;
-  auto state = [&](int f) -> const RachisDynamics& {
-    auto it = states.find(f);
-    if (it == states.end()) {
-      if (!std::filesystem::exists(state_file(f)))
-        throw InputError(state_file(f) + ": no simulated state for frame " + std::to_string(f) +
-                         " (run ribgen over the frames from " +
-                         std::to_string(simulation_start()) + " without --reuse-dynamics)");
-      it = states.emplace(f, load_dynamics(state_file(f))).first;
-    }
-    return it->second;
-  };
-  auto simulated_rachis = [&](const RachisDynamics& s, std::uint64_t id) {
-    const std::size_t i = s.find(id);
-    if (i == RachisDynamics::npos)
-      throw InputError(state_file(int(s.frame())) + ": follicle " + std::to_string(id) +
-                       " is not in the simulated state (the groom changed since: simulate again)");
-    return solvers.dynamics.enabled ? s.rachis(i) : s.target(i);
-  };
-  auto rachis_at = [&](std::uint64_t id, float offset) {
-    const double t = double(frame) + double(offset);
+namespace {
+
+/// Seconds between laps of a frame's stages.
+class Stopwatch {
+ public:
+  /// Seconds since the last lap (or the start).
+  double lap() {
+    const auto now = std::chrono::steady_clock::now();
+    const double s = std::chrono::duration<double>(now - since_).count();
+    since_ = now;
+    return s;
+  }
+  /// Seconds since the start.
+  double total() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+ private:
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), since_ = start_;
+};
+
+/// The skin at each of a frame's motion samples (one without motion blur).
+struct Samples {
+  std::vector<float> times;  ///< offsets from the frame
+  std::vector<std::vector<glm::vec3>> points, normals;
+};
+
+/// A frame's feathers: per system, one per follicle.
+using Feathers = std::vector<std::vector<Feather>>;
+
+/// The simulated rachises of a frame (dynamics or coherence): those of the
+/// frame's state and, between frames (motion samples), interpolated between
+/// the states around them. Each state file is read once.
+class SimulatedRachises {
+ public:
+  SimulatedRachises(const Generator& generator, int frame) : generator_(generator), frame_(frame) {}
+
+  /// Follicle id's rachis at frame + offset.
+  Cubic3 at(std::uint64_t id, float offset) {
+    const double t = double(frame_) + double(offset);
     int f0 = int(std::floor(t));
     float a = float(t - double(f0));
-    if (a > 0.0f && !std::filesystem::exists(state_file(f0))) {  // before the simulation began
+    // Before the simulation began: its first state.
+    if (a > 0.0f && !std::filesystem::exists(generator_.state_file(f0))) {
       ++f0;
       a = 0.0f;
     }
-    Cubic3 r = simulated_rachis(state(f0), id);
-    if (a > 0.0f && std::filesystem::exists(state_file(f0 + 1))) {
-      const Cubic3 r1 = simulated_rachis(state(f0 + 1), id);
+    Cubic3 r = rachis(state(f0), id);
+    if (a > 0.0f && std::filesystem::exists(generator_.state_file(f0 + 1))) {
+      const Cubic3 r1 = rachis(state(f0 + 1), id);
       for (int j = 0; j < 4; ++j) r[std::size_t(j)] += a * (r1[std::size_t(j)] - r[std::size_t(j)]);
     }
     return r;
-  };
+  }
 
-  // Every feather of the frame first, so that solvers can see them all.
-  std::vector<std::vector<Feather>> feathers(systems_.size());
+ private:
+  const RachisDynamics& state(int f) {
+    auto it = states_.find(f);
+    if (it == states_.end()) {
+      const std::string file = generator_.state_file(f);
+      if (!std::filesystem::exists(file))
+        throw InputError(file + ": no simulated state for frame " + std::to_string(f) +
+                         " (run ribgen over the frames from " +
+                         std::to_string(generator_.simulation_start()) +
+                         " without --reuse-dynamics)");
+      it = states_.emplace(f, load_dynamics(file)).first;
+    }
+    return it->second;
+  }
+
+  Cubic3 rachis(const RachisDynamics& s, std::uint64_t id) const {
+    const std::size_t i = s.find(id);
+    if (i == RachisDynamics::npos)
+      throw InputError(generator_.state_file(int(s.frame())) + ": follicle " + std::to_string(id) +
+                       " is not in the simulated state (the groom changed since: simulate again)");
+    return generator_.groom().solvers.dynamics.enabled ? s.rachis(i) : s.target(i);
+  }
+
+  const Generator& generator_;
+  const int frame_;
+  std::map<int, RachisDynamics> states_;
+};
+
+/// The skin queries of a frame's motion samples: those the thread kept from
+/// its last frame refit when it was of the same generator (key), else built
+/// anew.
+const std::vector<SkinQuery>& fit_skins(KeptSkins& kept, std::uint64_t key, const Mesh& mesh,
+                                        const Samples& samples) {
+  std::vector<SkinQuery>& skins = kept.skins;
+  const bool refit = kept.key == key && skins.size() == samples.times.size();
+  kept.key = 0;  // none is usable until all are built or refit (either may throw)
+  if (!refit) skins.clear();
+  for (std::size_t k = 0; k < samples.times.size(); ++k)
+    if (refit)
+      skins[k].refit(samples.points[k], samples.normals[k]);
+    else
+      skins.emplace_back(mesh, samples.points[k], samples.normals[k]);
+  kept.key = key;
+  return skins;
+}
+
+/// The barb solver over a frame's feathers, numbered over the systems in
+/// order, against the skin of each motion sample. With `memorize`, keeps
+/// what it found of each feather and sample for interpenetration, which
+/// solves again every feather it moves: the CVs it left where they were are
+/// not queried again.
+class BarbSolving {
+ public:
+  /// split: per feather, whether its barbs reach the renderer split for its
+  /// system's pattern.
+  BarbSolving(const std::vector<SkinQuery>& skins, float skin_offset,
+              std::vector<std::uint8_t> split, bool memorize)
+      : skins_(skins), skin_offset_(skin_offset), split_(std::move(split)) {
+    if (memorize) memos_.resize(split_.size() * skins_.size());
+  }
+
+  /// The control barbs of sample k of feather i out of that sample's skin,
+  /// at the offset its rachis sets now.
+  void solve_sample(Feather& f, std::size_t i, std::size_t k) {
+    Feather one = f;
+    one.poses = {f.poses[k]};
+    solve_barbs(one, skins_[k], offset(f),
+                memos_.empty() ? nullptr : &memos_[i * skins_.size() + k]);
+    f.poses[k] = one.poses[0];
+  }
+
+  /// Every CV the DSO emits of feather i (of sample `only`, or of all) out
+  /// of the skin (feathers::solve_emitted); returns the CVs left inside.
+  std::size_t solve_emitted(Feather& f, std::size_t i, int only = -1, int sparse = 0) const {
+    return feathers::solve_emitted(f, skins_.data(), skins_.size(), offset(f), split_[i] != 0, only,
+                                   sparse)
+        .inside_after;
+  }
+
+  /// The CVs the DSO emits of feather i inside the skin.
+  std::size_t count_inside(const Feather& f, std::size_t i) const {
+    return count_emitted_inside(f, skins_.data(), skins_.size(), split_[i] != 0);
+  }
+
+ private:
+  float offset(const Feather& f) const {
+    return skin_offset_ * bezier_arc_length(f.poses[0].rachis);
+  }
+
+  const std::vector<SkinQuery>& skins_;
+  const float skin_offset_;
+  const std::vector<std::uint8_t> split_;
+  std::vector<BarbSolverMemo> memos_;  ///< per feather and sample
+};
+
+/// What the barb solver's first pass left.
+struct FirstBarbs {
+  /// With measure (else -1): the CVs the DSO emits inside the skin, as groomed.
+  long long inside_before = -1;
+  /// With interpenetration: per feather, the CVs its emitted solve left inside.
+  std::vector<std::size_t> left_inside;
+};
+
+/// The barb solver's first pass: every feather's control barbs at every
+/// sample; with `emitted` (interpenetration on, which starts from feathers
+/// out of the skin as the DSO grows them, so that its layers are not undone
+/// by the last word) every CV the DSO emits too. With `measure`, the CVs
+/// emitted inside the skin are counted first.
+FirstBarbs solve_control_barbs(Feathers& feathers, BarbSolving& solver, bool measure,
+                               bool emitted) {
+  FirstBarbs out;
+  if (measure) out.inside_before = 0;
+  std::size_t i = 0;
+  for (std::vector<Feather>& system_feathers : feathers)
+    for (Feather& f : system_feathers) {
+      if (measure) out.inside_before += (long long)solver.count_inside(f, i);
+      for (std::size_t k = 0; k < f.poses.size(); ++k) solver.solve_sample(f, i, k);
+      if (emitted) out.left_inside.push_back(solver.solve_emitted(f, i));
+      ++i;
+    }
+  return out;
+}
+
+/// The last word: every CV the DSO will emit at full detail, interpolated
+/// barbs included, out of the skin of its sample; a feather that
+/// interpenetration did not move (`moved`, per feather; empty: every
+/// feather moved) is as the first pass left it. Returns the CVs left inside.
+std::size_t solve_emitted_cvs(Feathers& feathers, const BarbSolving& solver,
+                              const FirstBarbs& first, const std::vector<std::uint8_t>& moved) {
+  std::size_t inside = 0, i = 0;
+  for (std::vector<Feather>& system_feathers : feathers)
+    for (Feather& f : system_feathers) {
+      inside += i < moved.size() && !moved[i] ? first.left_inside[i] : solver.solve_emitted(f, i);
+      ++i;
+    }
+  return inside;
+}
+
+std::vector<Feather> all_feathers(const Feathers& feathers) {
+  std::vector<Feather> all;
+  for (const std::vector<Feather>& system_feathers : feathers)
+    all.insert(all.end(), system_feathers.begin(), system_feathers.end());
+  return all;
+}
+
+/// With LIFTDUMP set in the environment, writes to that file a line per
+/// feather: its index, its root, how far interpenetration lifted its tip
+/// along the skin normal (a fraction of its chord) and the largest turn of
+/// its barbs in degrees.
+void dump_lifts(const std::vector<Feather>& before, const std::vector<Feather>& after,
+                const char* dump) {
+  FILE* fp = std::fopen(dump, "w");
+  if (!fp) return;
+  for (std::size_t q = 0; q < after.size(); ++q) {
+    const FeatherPose& a = before[q].poses[0];
+    const FeatherPose& b = after[q].poses[0];
+    const float len = glm::length(a.rachis[3] - a.rachis[0]);
+    const float lift = glm::dot(b.rachis[3] - a.rachis[3], a.skin_normal) / len;
+    float turn = 0.0f;
+    for (int sd = 0; sd < 2; ++sd)
+      for (int k = 0; k < after[q].params[sd].count; ++k) {
+        const glm::vec3 da = glm::normalize(a.barbs[sd][k][3] - a.barbs[sd][k][0]),
+                        db = glm::normalize(b.barbs[sd][k][3] - b.barbs[sd][k][0]);
+        turn = std::max(turn, std::acos(std::clamp(glm::dot(da, db), -1.0f, 1.0f)) * 57.29578f);
+      }
+    std::fprintf(fp, "%zu %g %g %g %g %g\n", q, a.rachis[0].x, a.rachis[0].y, a.rachis[0].z, lift,
+                 turn);
+  }
+  std::fclose(fp);
+}
+
+/// What interpenetration did.
+struct Interpenetrated {
+  std::size_t close_before = 0, close_after = 0;  ///< probes too close to a feather on top
+  /// Per feather: whether interpenetration moved it (solved its barbs again).
+  std::vector<std::uint8_t> moved;
+};
+
+/// Interpenetration over the feathers of every system together (layers: per
+/// feather, its system's layer), with the barb solver, when on, after every
+/// round's moves: a barb turned into the skin comes back out, and the next
+/// round lifts the one on top instead.
+Interpenetrated interpenetrate(Feathers& feathers, const SolverSettings& solvers,
+                               const std::vector<float>& layers, BarbSolving* barbs) {
+  std::vector<Feather> all = all_feathers(feathers);
+  InterpenetrationOptions io = default_options(all);
+  if (solvers.interpenetration_gap > 0.0f) io.gap = solvers.interpenetration_gap;
+  io.iterations = solvers.interpenetration_iterations;
+  io.sheet_barbs = solvers.interpenetration_sheet_barbs;
+  io.layers = layers;
+  io.max_lift = solvers.interpenetration_max_lift;
+  io.max_barb_turn = solvers.interpenetration_max_barb_turn;
+  Interpenetrated out;
+  out.moved.assign(all.size(), 0);
+  if (barbs)
+    io.constrain = [&](Feather& f, std::size_t k) {
+      const std::size_t i = std::size_t(&f - all.data());
+      out.moved[i] = 1;
+      barbs->solve_sample(f, i, k);
+      barbs->solve_emitted(f, i, int(k), io.sheet_barbs);
+    };
+  const char* dump = std::getenv("LIFTDUMP");
+  const std::vector<Feather> before = dump ? all : std::vector<Feather>();
+  const InterpenetrationStats is = resolve_interpenetration(all, io);
+  if (dump) dump_lifts(before, all, dump);
+  out.close_before = is.close_before;
+  out.close_after = is.close_after;
+  std::size_t i = 0;
+  for (std::vector<Feather>& system_feathers : feathers)
+    for (Feather& f : system_feathers) f = std::move(all[i++]);
+  return out;
+}
+
+/// The skin that the coverage measure counts: its vertices that are not
+/// bare and not inside the skin (buried in another shell of it, as where a
+/// wing's root sinks into the body), at the first sample; and how far a
+/// vane covers it: the longest rachis.
+struct Coverage {
+  std::vector<glm::vec3> points, normals;
+  float reach = 0.0f;
+};
+
+/// skin: the first sample's query, or null to build one. bare: per vertex,
+/// whether the groom's bare map marks it (empty: none).
+Coverage coverage(const Mesh& mesh, const Samples& samples, const SkinQuery* skin,
+                  const std::vector<std::uint8_t>& bare, const Feathers& feathers) {
+  Coverage c;
+  for (const std::vector<Feather>& system_feathers : feathers)
+    for (const Feather& f : system_feathers)
+      if (!f.poses.empty())
+        c.reach = std::max(c.reach, glm::length(f.poses[0].rachis[3] - f.poses[0].rachis[0]));
+  std::optional<SkinQuery> own;
+  if (!skin) skin = &own.emplace(mesh, samples.points[0], samples.normals[0]);
+  for (std::size_t i = 0; i < samples.points[0].size(); ++i) {
+    if (i < bare.size() && bare[i]) continue;
+    if (skin->inside(samples.points[0][i])) continue;
+    c.points.push_back(samples.points[0][i]);
+    c.normals.push_back(samples.normals[0][i]);
+  }
+  return c;
+}
+
+/// The measures on the vanes (measure_vanes): barb segments piercing
+/// another feather's vane, and the fraction of the counted skin covered.
+struct Vanes {
+  long long close_pairs = 0;
+  double covered = 0.0;
+};
+
+Vanes vane_measures(const Feathers& feathers, const Coverage& c) {
+  const VaneMeasures m = measure_vanes(all_feathers(feathers), c.points, c.normals, c.reach);
+  return {(long long)m.close_pairs,
+          c.points.empty() ? 0.0 : double(m.covered) / double(c.points.size())};
+}
+
+/// What solving a frame found, FrameStats' fields of the same names.
+struct Solved {
+  long long cvs_inside_skin_before = -1;
+  std::size_t cvs_inside_skin_after = 0;
+  std::size_t close_probes_before = 0, close_probes_after = 0;
+  Vanes before{-1, -1.0}, after{-1, -1.0};
+  double seconds_barbs = 0.0, seconds_interpenetration = 0.0, seconds_measure = 0.0;
+
+  void add_to(FrameStats& st) const {
+    st.cvs_inside_skin_before = cvs_inside_skin_before;
+    st.cvs_inside_skin_after = cvs_inside_skin_after;
+    st.close_probes_before = close_probes_before;
+    st.close_probes_after = close_probes_after;
+    st.close_pairs_before = before.close_pairs;
+    st.skin_covered_before = before.covered;
+    st.close_pairs_after = after.close_pairs;
+    st.skin_covered_after = after.covered;
+    st.seconds_barbs = seconds_barbs;
+    st.seconds_interpenetration = seconds_interpenetration;
+    st.seconds_measure += seconds_measure;
+  }
+};
+
+/// One spatial group of a system's feathers, in batches: each batch one
+/// procedural call, of at most the groom's feathers_per_procedural
+/// feathers, naming only the pattern variations its feathers use.
+struct Group {
+  const FeatherSystem* system = nullptr;
+  int system_index = 0;
+  std::size_t index = 0;  ///< of the group in its system
+  std::vector<FeatherSet> batches;
+};
+
+/// A frame's groups, systems in order, and the feathers in them.
+struct Grouped {
+  std::vector<Group> groups;
+  std::size_t feathers = 0;  ///< feathers in the batches
+  std::size_t skipped = 0;   ///< feathers refused (validate): in none
+};
+
+/// A frame's archives as written: the DelayedReadArchive call of each (but
+/// of a group with nothing in it) and what they hold.
+struct Archives {
+  std::string calls;  ///< RIB text
+  Bounds bound;       ///< of every feather, every sample
+  std::size_t procedurals = 0, groups = 0, bytes = 0;
+};
+
+/// A file of the frame as written.
+struct Written {
+  std::string path;
+  std::size_t bytes = 0;
+};
+
+}  // namespace
+
+class Generator::Frame {
+ public:
+  Frame(const Generator& generator, int frame)
+      : g_(generator),
+        frame_(frame),
+        mesh_(generator.cache_->rest()),
+        stem_(generator.groom_.name + "." + frame_digits(frame)),
+        mode_(shading_mode(generator.groom_, generator.options_)),
+        maps_(shadow_maps(generator.groom_, generator.options_, frame)) {}
+
+  /// The skin at the frame's motion samples, spread evenly over the groom's
+  /// shutter.
+  Samples sample_skin() const;
+  /// Every feather of the frame, groomed at every sample (on the simulated
+  /// rachises when the groom simulates), so that solvers can see them all.
+  Feathers groom(const Samples& samples) const;
+  /// Solves the feathers in place, each solver when the groom has it on:
+  /// the barb solver, interpenetration; with RibgenOptions::measure, the
+  /// measures on the vanes before and after.
+  Solved solve(const Samples& samples, Feathers& feathers) const;
+  /// The feathers into their systems' spatial groups, and each group into
+  /// batches; a feather that validate() refuses is skipped.
+  Grouped group(Feathers&& feathers, const Samples& samples) const;
+  /// Writes each group's archive (text: scratch for it) and makes the calls
+  /// that open them.
+  Archives write_archives(const Grouped& grouped, std::string& text) const;
+  /// Writes NAME.####.rib (text: scratch for it): the frame header, or the
+  /// groom's header RIB, the skin and the calls; with archives_only,
+  /// NAME.####.feathers.rib, the calls alone.
+  Written write_main(const Samples& samples, const Archives& archives, std::size_t feathers,
+                     std::string& text) const;
+  /// Writes the shadow passes, if any; returns the bytes written.
+  std::size_t write_shadows(const Samples& samples, const Archives& archives) const;
+  /// Writes NAME.####.baked.rib, the main file with every procedural
+  /// expanded; returns the bytes written.
+  std::size_t bake(const std::string& main_path) const;
+
+ private:
+  /// One group's archive text: its feathers' shading binding and a
+  /// procedural call per batch; returns the group's bound.
+  Bounds encode(const Group& group, std::string& text) const;
+  /// Before WorldBegin: the image, the camera and the shutter; then the lights.
+  void write_header(RibWriter& rib, const Samples& samples) const;
+  /// The skin at every sample, with its st when the mesh has UVs.
+  void write_skin(RibWriter& rib, const Samples& samples) const;
+
+  const Generator& g_;
+  const int frame_;
+  const Mesh& mesh_;
+  const std::string stem_;  ///< NAME.####
+  /// Shading (shading_passes.h): the binding in each archive, the lights and
+  /// the shadow passes, whose camera is fitted to everything the frame holds.
+  const ShadingMode mode_;
+  const std::vector<ShadowMap> maps_;
+};
+
+Samples Generator::Frame::sample_skin() const {
+  const Groom& groom = g_.groom_;
+  Samples s;
+  s.times = {0.0f};
+  if (groom.motion_blur()) {
+    s.times.clear();
+    const int n = groom.motion_samples;
+    for (int k = 0; k < n; ++k)
+      s.times.push_back(groom.shutter_open +
+                        (groom.shutter_close - groom.shutter_open) * float(k) / float(n - 1));
+  }
+  for (float t : s.times) {
+    s.points.push_back(g_.positions_at(frame_, t));
+    s.normals.push_back(vertex_normals(mesh_, s.points.back()));
+  }
+  return s;
+}
+
+Feathers Generator::Frame::groom(const Samples& samples) const {
+  std::optional<SimulatedRachises> simulated;
+  if (g_.simulated()) simulated.emplace(g_, frame_);
+  Feathers feathers(g_.systems_.size());
   std::size_t follicle = 0;  // over the systems, in order
-  for (std::size_t s = 0; s < systems_.size(); ++s) {
-    const System& sys = systems_[s];
+  for (std::size_t s = 0; s < g_.systems_.size(); ++s) {
+    const System& sys = g_.systems_[s];
     feathers[s].reserve(sys.follicles.size());
     for (const Follicle& fol : sys.follicles) {
       Feather f;
-      for (std::size_t k = 0; k < times.size(); ++k) {
-        const SkinFrame skin = follicle_frame(follicle, fol, sample_points[k], sample_normals[k]);
+      for (std::size_t k = 0; k < samples.times.size(); ++k) {
+        const SkinFrame skin =
+            g_.follicle_frame(follicle, fol, samples.points[k], samples.normals[k]);
         Cubic3 rachis;
-        if (simulated()) rachis = rachis_at(fol.id, times[k]);
-        Feather fk = groom_feather(*sys.groom, fol, skin, simulated() ? &rachis : nullptr);
+        if (simulated) rachis = simulated->at(fol.id, samples.times[k]);
+        Feather fk = groom_feather(*sys.groom, fol, skin, simulated ? &rachis : nullptr);
         if (k == 0)
           f = std::move(fk);
         else
@@ -643,384 +1013,296 @@ FrameStats Generator::write_frame(int frame) const {
       feathers[s].push_back(std::move(f));
     }
   }
+  return feathers;
+}
 
-  st.seconds_groom = lap(clock);
-
-  // How far rachis roots turned since the last frame (a measure).
-  if (options_.measure) {
-    const Turns t = turns_since_last_frame(frame, feathers);
-    st.max_rachis_turn_deg = t.turn;
-    st.max_twist_deg = t.twist;
-    st.max_skin_turn_deg = t.skin_turn;
-    st.max_skin_twist_deg = t.skin_twist;
-    st.max_crease_turn_deg = t.crease;
-    st.max_crease_chord_turn_deg = t.crease_chord;
-    st.max_crease_chord_world_turn_deg = t.crease_chord_world;
-    st.creased = t.creased;
-    st.seconds_measure += lap(clock);
-  }
-
-  // The barb solver: control barbs outside the skin of their own sample.
+Solved Generator::Frame::solve(const Samples& samples, Feathers& feathers) const {
+  const SolverSettings& solvers = g_.groom_.solvers;
+  const bool measure = g_.options_.measure;
+  Stopwatch clock;
+  Solved out;
   ScratchLease<KeptSkins> kept;
-  std::vector<SkinQuery>& skins = kept.get().skins;
+  std::optional<BarbSolving> barbs;
+  FirstBarbs first;
   if (solvers.barbs) {
-    const bool refit = kept.get().key == skin_key_ && skins.size() == times.size();
-    kept.get().key = 0;  // none is usable until all are built or refit (either may throw)
-    if (!refit) skins.clear();
-    for (std::size_t k = 0; k < times.size(); ++k)
-      if (refit)
-        skins[k].refit(sample_points[k], sample_normals[k]);
-      else
-        skins.emplace_back(mesh, sample_points[k], sample_normals[k]);
-    kept.get().key = skin_key_;
-  }
-  // What the barb solver found of each feather (all systems in order) and
-  // sample, kept for interpenetration, which solves again every feather it
-  // moves: the CVs it left where they were are not queried again.
-  const bool memorize = solvers.barbs && solvers.interpenetration;
-  std::vector<BarbSolverMemo> memos;
-  if (memorize) {
-    std::size_t count = 0;
-    for (const auto& system_feathers : feathers) count += system_feathers.size();
-    memos.resize(count * times.size());
-  }
-  auto memo = [&](std::size_t feather, std::size_t k) {
-    return memorize ? &memos[feather * times.size() + k] : nullptr;
-  };
-  // Solves sample k of feather `index` (all systems in order) against that
-  // sample's skin, at the offset its rachis sets now.
-  auto solve_sample = [&](Feather& f, std::size_t index, std::size_t k) {
-    Feather one = f;
-    one.poses = {f.poses[k]};
-    const BarbSolverStats bs = solve_barbs(
-        one, skins[k], solvers.skin_offset * bezier_arc_length(f.poses[0].rachis), memo(index, k));
-    f.poses[k] = one.poses[0];
-    return bs;
-  };
-  // Whether system s's barbs reach the renderer split for its pattern.
-  auto split = [&](std::size_t s) { return !systems_[s].patterns.empty(); };
-  auto offset_of = [&](const Feather& f) {
-    return solvers.skin_offset * bezier_arc_length(f.poses[0].rachis);
-  };
-  // Every CV the DSO emits for the groomed feathers, inside the skin, then
-  // the control barbs solved.
-  std::size_t index = 0;
-  // Per feather (all systems in order), with interpenetration on: what its
-  // first emitted solve left inside, and whether interpenetration moved it
-  // since (one it did not move is as that solve left it: not solved again).
-  std::vector<std::size_t> left_inside;
-  std::vector<std::uint8_t> moved;
-  if (solvers.barbs && options_.measure) st.cvs_inside_skin_before = 0;
-  if (solvers.barbs)
+    std::vector<std::uint8_t> split;
     for (std::size_t s = 0; s < feathers.size(); ++s)
-      for (Feather& f : feathers[s]) {
-        if (options_.measure)
-          st.cvs_inside_skin_before +=
-              (long long)count_emitted_inside(f, skins.data(), skins.size(), split(s));
-        for (std::size_t k = 0; k < f.poses.size(); ++k) solve_sample(f, index, k);
-        // Interpenetration starts from feathers out of the skin as the DSO
-        // grows them, so that its layers are not undone by the last word.
-        if (solvers.interpenetration)
-          left_inside.push_back(
-              solve_emitted(f, skins.data(), skins.size(), offset_of(f), split(s)).inside_after);
-        ++index;
-      }
-  st.seconds_barbs = lap(clock);
-  // The last word: every CV the DSO will emit at full detail, interpolated
-  // barbs included, outside the skin of its sample; what is left inside is
-  // counted.
-  auto emitted = [&] {
-    if (!solvers.barbs) return;
-    std::size_t i = 0;
-    for (std::size_t s = 0; s < feathers.size(); ++s)
-      for (Feather& f : feathers[s]) {
-        if (i < moved.size() && !moved[i]) {
-          st.cvs_inside_skin_after += left_inside[i++];
-          continue;
-        }
-        ++i;
-        const EmittedSolverStats es =
-            solve_emitted(f, skins.data(), skins.size(), offset_of(f), split(s));
-        st.cvs_inside_skin_after += es.inside_after;
-      }
-    st.seconds_barbs += lap(clock);
-  };
+      split.insert(split.end(), feathers[s].size(), g_.systems_[s].patterns.empty() ? 0 : 1);
+    barbs.emplace(fit_skins(kept.get(), g_.skin_key_, mesh_, samples), solvers.skin_offset,
+                  std::move(split), solvers.interpenetration);
+    first = solve_control_barbs(feathers, *barbs, measure, solvers.interpenetration);
+    out.cvs_inside_skin_before = first.inside_before;
+  }
+  out.seconds_barbs = clock.lap();
+  Coverage skin;
+  if (measure) {
+    skin = coverage(mesh_, samples, barbs ? &kept.get().skins[0] : nullptr, g_.bare_vertices_,
+                    feathers);
+    out.before = vane_measures(feathers, skin);
+    out.seconds_measure += clock.lap();
+  }
+  Interpenetrated moves;
+  if (solvers.interpenetration) {
+    moves = interpenetrate(feathers, solvers, g_.layers_, barbs ? &*barbs : nullptr);
+    out.close_probes_before = moves.close_before;
+    out.close_probes_after = moves.close_after;
+    out.seconds_interpenetration = clock.lap();
+  }
+  if (barbs) {
+    out.cvs_inside_skin_after = solve_emitted_cvs(feathers, *barbs, first, moves.moved);
+    out.seconds_barbs += clock.lap();
+  }
+  if (measure) {
+    out.after = vane_measures(feathers, skin);
+    out.seconds_measure += clock.lap();
+  }
+  return out;
+}
 
-  // Interpenetration, over the feathers of every system together.
-  if (!solvers.interpenetration && !options_.measure) emitted();
-  if (solvers.interpenetration || options_.measure) {
-    std::vector<Feather> all;
-    for (const auto& system_feathers : feathers)
-      all.insert(all.end(), system_feathers.begin(), system_feathers.end());
-    InterpenetrationOptions io = default_options(all);
-    // Per feather of `all`: its system's split (for the constrain below).
-    std::vector<std::uint8_t> splits;
-    for (std::size_t s = 0; s < feathers.size(); ++s)
-      splits.insert(splits.end(), feathers[s].size(), split(s) ? 1 : 0);
-    if (solvers.interpenetration) moved.assign(all.size(), 0);
-    if (solvers.interpenetration_gap > 0.0f) io.gap = solvers.interpenetration_gap;
-    io.iterations = solvers.interpenetration_iterations;
-    io.sheet_barbs = solvers.interpenetration_sheet_barbs;
-    io.layers = layers_;
-    io.max_lift = solvers.interpenetration_max_lift;
-    io.max_barb_turn = solvers.interpenetration_max_barb_turn;
-    // The barb solver after every round's moves: a barb turned into the skin
-    // comes back out, and the next round lifts the one on top instead.
-    if (solvers.barbs)
-      io.constrain = [&](Feather& f, std::size_t k) {
-        const std::size_t i = std::size_t(&f - all.data());
-        moved[i] = 1;
-        solve_sample(f, i, k);
-        solve_emitted(f, skins.data(), skins.size(), offset_of(f), splits[i] != 0, int(k),
-                      io.sheet_barbs);
-      };
-    lap(clock);
-    // The measures on the vanes: close pairs, and the skin's vertices that
-    // a vane covers within the longest rachis.
-    float longest = 0.0f;
-    if (options_.measure)
-      for (const Feather& f : all)
-        if (!f.poses.empty())
-          longest = std::max(longest, glm::length(f.poses[0].rachis[3] - f.poses[0].rachis[0]));
-    // The skin that the coverage measure counts: its vertices that are not
-    // bare and not inside the skin (buried in another shell of it, as where
-    // a wing's root sinks into the body), at the first sample.
-    std::vector<glm::vec3> seen_points, seen_normals;
-    if (options_.measure) {
-      std::optional<SkinQuery> own;
-      const SkinQuery* skin = skins.empty() ? nullptr : &skins[0];
-      if (!skin) skin = &own.emplace(mesh, sample_points[0], sample_normals[0]);
-      for (std::size_t i = 0; i < sample_points[0].size(); ++i) {
-        if (i < bare_vertices_.size() && bare_vertices_[i]) continue;
-        if (skin->inside(sample_points[0][i])) continue;
-        seen_points.push_back(sample_points[0][i]);
-        seen_normals.push_back(sample_normals[0][i]);
-      }
-    }
-    auto measure = [&](const std::vector<Feather>& v, long long& pairs, double& covered) {
-      const VaneMeasures m = measure_vanes(v, seen_points, seen_normals, longest);
-      pairs = (long long)m.close_pairs;
-      covered = seen_points.empty() ? 0.0 : double(m.covered) / double(seen_points.size());
-    };
-    if (options_.measure) {
-      measure(all, st.close_pairs_before, st.skin_covered_before);
-      st.seconds_measure += lap(clock);
-    }
-    if (solvers.interpenetration) {
-      std::vector<Feather> before_ip = all;
-      const InterpenetrationStats is = resolve_interpenetration(all, io);
-      if (const char* dump = std::getenv("LIFTDUMP")) {
-        FILE* fp = std::fopen(dump, "w");
-        for (std::size_t q = 0; q < all.size(); ++q) {
-          const FeatherPose& a = before_ip[q].poses[0]; const FeatherPose& b = all[q].poses[0];
-          const float len = glm::length(a.rachis[3] - a.rachis[0]);
-          const float lift = glm::dot(b.rachis[3] - a.rachis[3], a.skin_normal) / len;
-          float turn = 0.0f;
-          for (int sd = 0; sd < 2; ++sd) for (int k = 0; k < all[q].params[sd].count; ++k) {
-            const glm::vec3 da = glm::normalize(a.barbs[sd][k][3] - a.barbs[sd][k][0]), db = glm::normalize(b.barbs[sd][k][3] - b.barbs[sd][k][0]);
-            turn = std::max(turn, std::acos(std::clamp(glm::dot(da, db), -1.0f, 1.0f)) * 57.29578f);
-          }
-          std::fprintf(fp, "%zu %g %g %g %g %g\n", q, a.rachis[0].x, a.rachis[0].y, a.rachis[0].z, lift, turn);
-        }
-        std::fclose(fp);
-      }
-      st.close_probes_before = is.close_before;
-      st.close_probes_after = is.close_after;
-      std::size_t i = 0;
-      for (auto& system_feathers : feathers)
-        for (Feather& f : system_feathers) f = std::move(all[i++]);
-      st.seconds_interpenetration = lap(clock);
-    }
-    emitted();
-    if (options_.measure) {
-      all.clear();
-      for (const auto& system_feathers : feathers)
-        all.insert(all.end(), system_feathers.begin(), system_feathers.end());
-      measure(all, st.close_pairs_after, st.skin_covered_after);
-      st.seconds_measure += lap(clock);
-    }
-  }
-
-  for (const System& sys : systems_) {
+Grouped Generator::Frame::group(Feathers&& feathers, const Samples& samples) const {
+  Grouped out;
+  for (const System& sys : g_.systems_) {
     const FeatherSystem& fs = *sys.groom;
     for (std::size_t g = 0; g < sys.groups.size(); ++g) {
-      text.clear();
-      Bounds group_bound;
-      {
-        RibWriter rib(text, options_.rib_format);
-        rib.header();
-        rib.comment("feathers of system \"" + fs.name + "\", group " + std::to_string(g) +
-                    ", frame " + std::to_string(frame));
-        const bool bound_shading = write_feather_binding(rib, groom_, fs, mode);
+      Group group;
+      group.system = &fs;
+      group.system_index = sys.index;
+      group.index = g;
+      auto batch = [&] {
         FeatherSet set;
-        set.times = times;
+        set.times = samples.times;
         set.ribbons = fs.ribbons;
         set.lod = fs.lod;
-        std::vector<int> pattern_slot(sys.patterns.size(), -1);  // per variation: its index in set.patterns
-        auto flush = [&] {
-          if (set.feathers.empty()) return;
-          const Bounds b = set_bound(set);
-          group_bound.add(b);
-          write_procedural_call(rib, options_, encode_payload(set), b);
-          ++st.procedurals;
-          set.feathers.clear();
-          set.patterns.clear();
-          std::fill(pattern_slot.begin(), pattern_slot.end(), -1);
-        };
-        for (int fi : sys.groups[g]) {
-          Feather& f = feathers[std::size_t(sys.index)][std::size_t(fi)];
-          if (!validate(f, int(times.size())).empty()) {
-            ++st.skipped;
-            continue;
-          }
-          // The payload names only the variations its feathers use.
-          if (!sys.patterns.empty()) {
-            int& slot = pattern_slot[std::size_t(pattern_variation(f.id, sys.patterns.size()))];
-            if (slot < 0) {
-              slot = int(set.patterns.size());
-              set.patterns.push_back(
-                  sys.patterns[std::size_t(pattern_variation(f.id, sys.patterns.size()))]);
-            }
-            f.pattern = slot;
-          }
-          set.feathers.push_back(std::move(f));
-          ++st.feathers;
-          if (int(set.feathers.size()) >= groom_.feathers_per_procedural) flush();
+        return set;
+      };
+      FeatherSet set = batch();
+      // Per variation: its index in set.patterns.
+      std::vector<int> pattern_slot(sys.patterns.size(), -1);
+      auto flush = [&] {
+        if (set.feathers.empty()) return;
+        group.batches.push_back(std::move(set));
+        set = batch();
+        std::fill(pattern_slot.begin(), pattern_slot.end(), -1);
+      };
+      for (int fi : sys.groups[g]) {
+        Feather& f = feathers[std::size_t(sys.index)][std::size_t(fi)];
+        if (!validate(f, int(samples.times.size())).empty()) {
+          ++out.skipped;
+          continue;
         }
-        flush();
-        if (bound_shading) rib.request("AttributeEnd");
+        // The payload names only the variations its feathers use.
+        if (!sys.patterns.empty()) {
+          const std::size_t variation = std::size_t(pattern_variation(f.id, sys.patterns.size()));
+          int& slot = pattern_slot[variation];
+          if (slot < 0) {
+            slot = int(set.patterns.size());
+            set.patterns.push_back(sys.patterns[variation]);
+          }
+          f.pattern = slot;
+        }
+        set.feathers.push_back(std::move(f));
+        ++out.feathers;
+        if (int(set.feathers.size()) >= g_.groom_.feathers_per_procedural) flush();
       }
-      if (group_bound.empty()) continue;
-      scene_bound.add(group_bound);
-      const std::string archive = stem + "." + std::to_string(sys.index) + "_" + std::to_string(g) + ".rib";
-      std::size_t bytes = 0;
-      if (!write_rib_file(options_.out_dir + "/" + archive, text, options_.rib_compression, bytes,
-                          error))
-        throw InputError(error);
-      st.bytes += bytes;
-      // A studio scene that reads the calls sets no search path of ours: name
-      // the archive absolutely there.
-      const std::string where =
-          options_.archives_only ? absolute(options_.out_dir) + "/" + archive : archive;
-      const char* name[1] = {where.c_str()};
-      callw.request("Procedural").str("DelayedReadArchive").strings(name, 1);
-      write_bound(callw, group_bound);
-      ++st.groups;
+      flush();
+      out.groups.push_back(std::move(group));
     }
   }
-  callw.finish();
+  return out;
+}
 
-  std::string& out = kept_text.get().main;
-  out.clear();
+Bounds Generator::Frame::encode(const Group& group, std::string& text) const {
+  const FeatherSystem& fs = *group.system;
+  Bounds bound;
+  RibWriter rib(text, g_.options_.rib_format);
+  rib.header();
+  rib.comment("feathers of system \"" + fs.name + "\", group " + std::to_string(group.index) +
+              ", frame " + std::to_string(frame_));
+  const bool bound_shading = write_feather_binding(rib, g_.groom_, fs, mode_);
+  for (const FeatherSet& set : group.batches) {
+    const Bounds b = set_bound(set);
+    bound.add(b);
+    write_procedural_call(rib, g_.options_, encode_payload(set), b);
+  }
+  if (bound_shading) rib.request("AttributeEnd");
+  return bound;
+}
+
+Archives Generator::Frame::write_archives(const Grouped& grouped, std::string& text) const {
+  const RibgenOptions& options = g_.options_;
+  Archives out;
+  RibWriter calls(out.calls, options.rib_format);
+  for (const Group& group : grouped.groups) {
+    text.clear();
+    const Bounds bound = encode(group, text);
+    out.procedurals += group.batches.size();
+    if (bound.empty()) continue;
+    out.bound.add(bound);
+    const std::string archive = stem_ + "." + std::to_string(group.system_index) + "_" +
+                                std::to_string(group.index) + ".rib";
+    std::size_t bytes = 0;
+    std::string error;
+    if (!write_rib_file(options.out_dir + "/" + archive, text, options.rib_compression, bytes,
+                        error))
+      throw InputError(error);
+    out.bytes += bytes;
+    // A studio scene that reads the calls sets no search path of ours: name
+    // the archive absolutely there.
+    const std::string where =
+        options.archives_only ? absolute(options.out_dir) + "/" + archive : archive;
+    const char* name[1] = {where.c_str()};
+    calls.request("Procedural").str("DelayedReadArchive").strings(name, 1);
+    write_bound(calls, bound);
+    ++out.groups;
+  }
+  calls.finish();
+  return out;
+}
+
+void Generator::Frame::write_header(RibWriter& rib, const Samples& samples) const {
+  const Groom& groom = g_.groom_;
+  write_display(rib, groom, frame_);
+  rib.request("Format").num(groom.width).num(groom.height).num(groom.pixel_aspect);
+  rib.request("PixelSamples").num(float(groom.pixel_samples)).num(float(groom.pixel_samples));
+  rib.request("ShadingRate").num(groom.shading_rate);
+  if (samples.times.size() > 1)
+    rib.request("Shutter").num(samples.times.front()).num(samples.times.back());
+  write_render_options(rib, mode_);
+  rib.request("Projection").str("perspective").str("fov").floats(&groom.fov, 1);
+  write_camera(rib, groom);
+  rib.request("WorldBegin");
+  write_lights(rib, groom, mode_, maps_);
+}
+
+void Generator::Frame::write_skin(RibWriter& rib, const Samples& samples) const {
+  const std::vector<float>& times = samples.times;
+  rib.request("AttributeBegin");
+  rib.comment("the skin");
+  rib.request("Color");
+  write_vec(rib, g_.groom_.skin_color);
+  write_skin_binding(rib, g_.groom_, mode_);
+  std::vector<float> st_values;
+  if (mesh_.has_uvs() && mesh_.polygon_uvs.size() == mesh_.polygon_vertices.size()) {
+    // RenderMan's t runs down the texture: t = 1 - v.
+    for (int ui : mesh_.polygon_uvs) {
+      const glm::vec2 uv = mesh_.uvs[std::size_t(ui)];
+      st_values.insert(st_values.end(), {uv.x, 1.0f - uv.y});
+    }
+  }
+  if (times.size() > 1) rib.request("MotionBegin").floats(times.data(), times.size());
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    std::vector<float> P, N;
+    for (const auto& p : samples.points[k]) P.insert(P.end(), {p.x, p.y, p.z});
+    for (const auto& n : samples.normals[k]) N.insert(N.end(), {n.x, n.y, n.z});
+    rib.request("PointsPolygons").ints(mesh_.polygon_sizes.data(), mesh_.polygon_sizes.size());
+    rib.ints(mesh_.polygon_vertices.data(), mesh_.polygon_vertices.size());
+    rib.str("P").floats(P.data(), P.size());
+    rib.str("varying normal N").floats(N.data(), N.size());
+    if (!st_values.empty())
+      rib.str("facevarying float[2] st").floats(st_values.data(), st_values.size());
+  }
+  if (times.size() > 1) rib.request("MotionEnd");
+  rib.request("AttributeEnd");
+}
+
+Written Generator::Frame::write_main(const Samples& samples, const Archives& archives,
+                                     std::size_t feathers, std::string& text) const {
+  const Groom& groom = g_.groom_;
+  const RibgenOptions& options = g_.options_;
+  text.clear();
   {
-    RibWriter rib(out, options_.rib_format);
+    RibWriter rib(text, options.rib_format);
     rib.header();
-    rib.comment(groom_.name + " frame " + std::to_string(frame) + ": " +
-                std::to_string(st.feathers) + " feathers in " + std::to_string(st.groups) +
-                " groups");
-    if (options_.archives_only) {
-      rib.verbatim(calls);
+    rib.comment(groom.name + " frame " + std::to_string(frame_) + ": " + std::to_string(feathers) +
+                " feathers in " + std::to_string(archives.groups) + " groups");
+    if (options.archives_only) {
+      rib.verbatim(archives.calls);
     } else {
-      if (!options_.procedural_searchpath.empty()) {
-        const char* sp[1] = {options_.procedural_searchpath.c_str()};
-        rib.request("Option").str("searchpath").str("string procedural").strings(sp, 1);
-      }
-      if (!options_.shader_searchpath.empty()) {
-        const char* sp[1] = {options_.shader_searchpath.c_str()};
-        rib.request("Option").str("searchpath").str("string shader").strings(sp, 1);
-      }
-      const std::string archive_path = options_.archive_searchpath + ":&";
-      const char* ap[1] = {archive_path.c_str()};
-      rib.request("Option").str("searchpath").str("string archive").strings(ap, 1);
-      rib.request("FrameBegin").num(frame);
-      if (!groom_.header.empty()) {
+      write_frame_begin(rib, options, frame_);
+      if (!groom.header.empty()) {
         std::string header;
         std::string why;
-        if (!read_file(groom_.header, header, &why))
-          throw InputError(groom_.path + ": header: cannot read " + groom_.header + ": " + why);
+        if (!read_file(groom.header, header, &why))
+          throw InputError(groom.path + ": header: cannot read " + groom.header + ": " + why);
         rib.verbatim(header);
       } else {
-        write_display(rib, groom_, frame);
-        rib.request("Format").num(groom_.width).num(groom_.height).num(groom_.pixel_aspect);
-        rib.request("PixelSamples").num(float(groom_.pixel_samples)).num(float(groom_.pixel_samples));
-        rib.request("ShadingRate").num(groom_.shading_rate);
-        if (times.size() > 1) rib.request("Shutter").num(times.front()).num(times.back());
-        write_render_options(rib, mode);
-        rib.request("Projection").str("perspective").str("fov").floats(&groom_.fov, 1);
-        write_camera(rib, groom_);
-        rib.request("WorldBegin");
-        write_lights(rib, groom_, mode, maps);
+        write_header(rib, samples);
       }
-      if (groom_.skin) {
-        rib.request("AttributeBegin");
-        rib.comment("the skin");
-        rib.request("Color");
-        write_vec(rib, groom_.skin_color);
-        write_skin_binding(rib, groom_, mode);
-        std::vector<float> st_values;
-        if (mesh.has_uvs() && mesh.polygon_uvs.size() == mesh.polygon_vertices.size()) {
-          // RenderMan's t runs down the texture: t = 1 - v.
-          for (int ui : mesh.polygon_uvs) {
-            const glm::vec2 uv = mesh.uvs[std::size_t(ui)];
-            st_values.insert(st_values.end(), {uv.x, 1.0f - uv.y});
-          }
-        }
-        if (times.size() > 1) rib.request("MotionBegin").floats(times.data(), times.size());
-        for (std::size_t k = 0; k < times.size(); ++k) {
-          std::vector<float> P, N;
-          for (const auto& p : sample_points[k]) P.insert(P.end(), {p.x, p.y, p.z});
-          for (const auto& n : sample_normals[k]) N.insert(N.end(), {n.x, n.y, n.z});
-          rib.request("PointsPolygons").ints(mesh.polygon_sizes.data(), mesh.polygon_sizes.size());
-          rib.ints(mesh.polygon_vertices.data(), mesh.polygon_vertices.size());
-          rib.str("P").floats(P.data(), P.size());
-          rib.str("varying normal N").floats(N.data(), N.size());
-          if (!st_values.empty())
-            rib.str("facevarying float[2] st").floats(st_values.data(), st_values.size());
-        }
-        if (times.size() > 1) rib.request("MotionEnd");
-        rib.request("AttributeEnd");
-      }
+      if (groom.skin) write_skin(rib, samples);
       rib.request("AttributeBegin");
       rib.comment("the feathers");  // each archive binds its system's shading
-      rib.splice(calls);
+      rib.splice(archives.calls);
       rib.request("AttributeEnd");
       rib.request("WorldEnd");
       rib.request("FrameEnd");
     }
   }
-  const std::string main_name = options_.archives_only ? stem + ".feathers.rib" : stem + ".rib";
-  const std::string main_path = options_.out_dir + "/" + main_name;
-  std::size_t bytes = 0;
-  if (!write_rib_file(main_path, out, options_.rib_compression, bytes, error))
+  Written out;
+  out.path = options.out_dir + "/" + stem_ + (options.archives_only ? ".feathers.rib" : ".rib");
+  std::string error;
+  if (!write_rib_file(out.path, text, options.rib_compression, out.bytes, error))
     throw InputError(error);
-  st.bytes += bytes;
-  if (!maps.empty()) {
-    ShadowScene scene;
-    scene.mesh = &mesh;
-    if (groom_.skin) scene.skin_points = &sample_points[0];
-    scene.calls = calls;
-    scene.bound = scene_bound;
-    st.bytes += write_shadow_passes(groom_, options_, frame, maps, scene);
-  }
+  return out;
+}
 
-  if (options_.bake && !options_.archives_only) {
-    BakeOptions bo;
-    bo.procedural_path = options_.bake_procedural_path;
-    bo.archive_path = options_.out_dir;
-    bo.format = options_.rib_format;
-    std::string baked;
-    BakeStats bs;
-    if (!bake_rib(main_path, bo, baked, bs, error)) throw InputError(error);
-    if (bs.procedurals_kept || bs.procedurals_failed || bs.outside_bound)
-      throw InputError(main_path + ": baking failed: " +
-                       (bs.warnings.empty() ? std::string("see messages") : bs.warnings.front()));
-    const std::string baked_path = options_.out_dir + "/" + stem + ".baked.rib";
-    std::size_t baked_bytes = 0;
-    if (!write_rib_file(baked_path, baked, options_.rib_compression, baked_bytes, error))
-      throw InputError(error);
-    st.bytes += baked_bytes;
+std::size_t Generator::Frame::write_shadows(const Samples& samples,
+                                            const Archives& archives) const {
+  if (maps_.empty()) return 0;
+  ShadowScene scene;
+  scene.mesh = &mesh_;
+  if (g_.groom_.skin) scene.skin_points = &samples.points[0];
+  scene.calls = archives.calls;
+  for (const std::vector<glm::vec3>& points : samples.points)
+    for (const glm::vec3& p : points) scene.bound.add(p);
+  scene.bound.add(archives.bound);
+  return write_shadow_passes(g_.groom_, g_.options_, frame_, maps_, scene);
+}
+
+std::size_t Generator::Frame::bake(const std::string& main_path) const {
+  const RibgenOptions& options = g_.options_;
+  BakeOptions bo;
+  bo.procedural_path = options.bake_procedural_path;
+  bo.archive_path = options.out_dir;
+  bo.format = options.rib_format;
+  std::string baked, error;
+  BakeStats bs;
+  if (!bake_rib(main_path, bo, baked, bs, error)) throw InputError(error);
+  if (bs.procedurals_kept || bs.procedurals_failed || bs.outside_bound)
+    throw InputError(main_path + ": baking failed: " +
+                     (bs.warnings.empty() ? std::string("see messages") : bs.warnings.front()));
+  std::size_t bytes = 0;
+  if (!write_rib_file(options.out_dir + "/" + stem_ + ".baked.rib", baked, options.rib_compression,
+                      bytes, error))
+    throw InputError(error);
+  return bytes;
+}
+
+FrameStats Generator::write_frame(int frame) const {
+  Stopwatch clock;
+  FrameStats st;
+  st.frame = frame;
+  const Frame stages(*this, frame);
+  const Samples samples = stages.sample_skin();
+  Feathers feathers = stages.groom(samples);
+  st.seconds_groom = clock.lap();
+  if (options_.measure) {  // how far rachis roots turned since the last frame
+    turns_since_last_frame(frame, feathers).add_to(st);
+    st.seconds_measure += clock.lap();
   }
-  st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  stages.solve(samples, feathers).add_to(st);
+  const Grouped grouped = stages.group(std::move(feathers), samples);
+  st.feathers = grouped.feathers;
+  st.skipped = grouped.skipped;
+  ScratchLease<KeptText> text;
+  const Archives archives = stages.write_archives(grouped, text.get().group);
+  st.procedurals = archives.procedurals;
+  st.groups = archives.groups;
+  st.bytes = archives.bytes;
+  const Written main = stages.write_main(samples, archives, st.feathers, text.get().main);
+  st.bytes += main.bytes;
+  st.bytes += stages.write_shadows(samples, archives);
+  if (options_.bake && !options_.archives_only) st.bytes += stages.bake(main.path);
+  st.seconds = clock.total();
   return st;
 }
 
