@@ -748,32 +748,6 @@ std::vector<Feather> all_feathers(const Feathers& feathers) {
   return all;
 }
 
-/// With LIFTDUMP set in the environment, writes to that file a line per
-/// feather: its index, its root, how far interpenetration lifted its tip
-/// along the skin normal (a fraction of its chord) and the largest turn of
-/// its barbs in degrees.
-void dump_lifts(const std::vector<Feather>& before, const std::vector<Feather>& after,
-                const char* dump) {
-  FILE* fp = std::fopen(dump, "w");
-  if (!fp) return;
-  for (std::size_t q = 0; q < after.size(); ++q) {
-    const FeatherPose& a = before[q].poses[0];
-    const FeatherPose& b = after[q].poses[0];
-    const float len = glm::length(a.rachis[3] - a.rachis[0]);
-    const float lift = glm::dot(b.rachis[3] - a.rachis[3], a.skin_normal) / len;
-    float turn = 0.0f;
-    for (int sd = 0; sd < 2; ++sd)
-      for (int k = 0; k < after[q].params[sd].count; ++k) {
-        const glm::vec3 da = glm::normalize(a.barbs[sd][k][3] - a.barbs[sd][k][0]),
-                        db = glm::normalize(b.barbs[sd][k][3] - b.barbs[sd][k][0]);
-        turn = std::max(turn, std::acos(std::clamp(glm::dot(da, db), -1.0f, 1.0f)) * 57.29578f);
-      }
-    std::fprintf(fp, "%zu %g %g %g %g %g\n", q, a.rachis[0].x, a.rachis[0].y, a.rachis[0].z, lift,
-                 turn);
-  }
-  std::fclose(fp);
-}
-
 /// What interpenetration did.
 struct Interpenetrated {
   std::size_t close_before = 0, close_after = 0;  ///< probes too close to a feather on top
@@ -804,10 +778,7 @@ Interpenetrated interpenetrate(Feathers& feathers, const SolverSettings& solvers
       barbs->solve_sample(f, i, k);
       barbs->solve_emitted(f, i, int(k), io.sheet_barbs);
     };
-  const char* dump = std::getenv("LIFTDUMP");
-  const std::vector<Feather> before = dump ? all : std::vector<Feather>();
   const InterpenetrationStats is = resolve_interpenetration(all, io);
-  if (dump) dump_lifts(before, all, dump);
   out.close_before = is.close_before;
   out.close_after = is.close_after;
   std::size_t i = 0;
