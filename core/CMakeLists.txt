@@ -3,7 +3,6 @@
 add_library(feathers_core STATIC
   feather.cpp
   expand.cpp
-  bounds.cpp
   payload.cpp
   rib_writer.cpp
   shading.cpp
