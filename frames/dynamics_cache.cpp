@@ -3,9 +3,6 @@
 #include "feathers/core/input_error.h"
 #include "feathers/io/output_file.h"
 
-#include <fstream>
-#include <iterator>
-
 namespace feathers {
 FEATHERS_NAMESPACE_BEGIN
 
@@ -15,10 +12,9 @@ void save_dynamics(const RachisDynamics& state, const std::string& path) {
 }
 
 RachisDynamics load_dynamics(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": rachis dynamics cache: cannot open");
-  std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw InputError(path + ": rachis dynamics cache: read error");
+  std::string data, why;
+  if (!read_file(path, data, &why))
+    throw InputError(path + ": rachis dynamics cache: cannot open: " + why);
   return RachisDynamics::deserialize(data, path);
 }
 

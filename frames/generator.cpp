@@ -741,6 +741,7 @@ std::size_t solve_emitted_cvs(Feathers& feathers, const BarbSolving& solver,
   return inside;
 }
 
+/// Every system's feathers in one list, the systems in order.
 std::vector<Feather> all_feathers(const Feathers& feathers) {
   std::vector<Feather> all;
   for (const std::vector<Feather>& system_feathers : feathers)

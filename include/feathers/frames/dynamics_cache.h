@@ -15,8 +15,9 @@ FEATHERS_NAMESPACE_BEGIN
 void save_dynamics(const RachisDynamics& state, const std::string& path);
 
 /// Reads a state save_dynamics() wrote. Throws InputError naming the file
-/// and what is wrong: unreadable, or any fault RachisDynamics::deserialize
-/// finds.
+/// and what is wrong: unreadable ("cannot open: " and why, a folder or an
+/// oversize file included: read_file), or any fault
+/// RachisDynamics::deserialize finds.
 RachisDynamics load_dynamics(const std::string& path);
 
 FEATHERS_NAMESPACE_END

@@ -61,7 +61,8 @@ struct RibArchive {
 
 class RibWalker {
  public:
-  /// What the walk hands its requests to. Only on_request must be given.
+  /// What the walk hands its requests to. Only on_request and
+  /// on_archive_missing must be given.
   class Client {
    public:
     /// How an archive request is taken.
